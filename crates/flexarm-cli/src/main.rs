@@ -1,0 +1,4 @@
+//! The `flexarm` command-line tool.
+mod plot;
+
+fn main() {}
