@@ -1,4 +1,5 @@
 //! The `flexarm` command-line tool.
+mod output;
 mod plot;
 
 fn main() {}
