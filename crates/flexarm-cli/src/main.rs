@@ -1,5 +1,75 @@
-//! The `flexarm` command-line tool.
+//! The `flexarm` command-line tool: impulsive and finite motion of a flexible arm.
+//!
+//! `main` returns an exit code from `run() -> anyhow::Result`: 0 on success, 2 on
+//! any error (bad input included), printing the error chain on one line.
+
+mod commands;
+mod format;
 mod output;
 mod plot;
 
-fn main() {}
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Impulsive and finite motion of a flexible robot arm capturing or hitting an object
+/// (Kövecses & Cleghorn, J. Sound Vib. 269 (2004) 183–195).
+#[derive(Debug, Parser)]
+#[command(name = "flexarm", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Post-event velocities: continuous (analytical) and finite-element solutions side by side.
+    Impulse {
+        /// Scenario file (TOML); the paper's experiment when omitted.
+        scenario: Option<PathBuf>,
+        /// Number of finite elements (overrides discretization.elements).
+        #[arg(long)]
+        elements: Option<usize>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// FE impulsive solution for several element counts against the continuous one
+    /// (errors, observed orders, Richardson estimates). Without a scenario: the paper's Table 1.
+    Convergence {
+        /// Scenario file (TOML); the paper's experiment (Table 1) when omitted.
+        scenario: Option<PathBuf>,
+        /// Comma-separated element counts.
+        #[arg(long, value_delimiter = ',', default_value = "5,10,15,20")]
+        elements: Vec<usize>,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn run() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Impulse {
+            scenario,
+            elements,
+            json,
+        } => commands::impulse::run(scenario.as_deref(), elements, json),
+        Command::Convergence {
+            scenario,
+            elements,
+            json,
+        } => commands::convergence::run(scenario.as_deref(), &elements, json),
+    }
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

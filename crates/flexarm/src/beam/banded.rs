@@ -1,0 +1,372 @@
+//! Symmetric banded matrices: storage, Cholesky factorization (LAPACK `dpbtrf`
+//! style, lower band), solves with optional iterative refinement on a compensated
+//! (error-free-transformation) residual, and matrix–vector products.
+//!
+//! Cost: factorization O(n·kd²), a solve O(n·kd); for the arm kd = 3, so both are
+//! O(n) in the number of elements.
+
+use thiserror::Error;
+
+/// Errors of the banded kernels.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum BandedError {
+    /// A pivot was not positive: the matrix is not positive definite.
+    #[error("matrix is not positive definite (pivot {pivot:e} at row {row})")]
+    NotPositiveDefinite {
+        /// Row of the failing pivot.
+        row: usize,
+        /// Value of the failing pivot.
+        pivot: f64,
+    },
+    /// A vector had the wrong length.
+    #[error("dimension mismatch: expected {expected}, got {got}")]
+    Dimension {
+        /// Expected length.
+        expected: usize,
+        /// Actual length.
+        got: usize,
+    },
+}
+
+/// A symmetric n×n matrix with half-bandwidth `kd`, stored by its lower band:
+/// `band[i*(kd+1) + k]` holds A(i, i−k) for k = 0..=kd (zero where i < k).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SymBand {
+    n: usize,
+    kd: usize,
+    band: Vec<f64>,
+}
+
+impl SymBand {
+    /// The zero matrix of size n with half-bandwidth kd.
+    pub fn zeros(n: usize, kd: usize) -> Self {
+        Self {
+            n,
+            kd,
+            band: vec![0.0; n * (kd + 1)],
+        }
+    }
+
+    /// Size n.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Half-bandwidth kd.
+    pub fn kd(&self) -> usize {
+        self.kd
+    }
+
+    #[inline]
+    fn index(&self, i: usize, j: usize) -> usize {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        debug_assert!(i - j <= self.kd, "entry ({i}, {j}) outside the band");
+        i * (self.kd + 1) + (i - j)
+    }
+
+    /// A(i, j) (zero outside the band).
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        if i.abs_diff(j) > self.kd {
+            0.0
+        } else {
+            self.band[self.index(i, j)]
+        }
+    }
+
+    /// Adds `value` to A(i, j) (and, by symmetry, A(j, i)). Panics outside the band
+    /// (a programming error, never user input).
+    #[inline]
+    pub fn add(&mut self, i: usize, j: usize, value: f64) {
+        assert!(
+            i.abs_diff(j) <= self.kd,
+            "entry ({i}, {j}) outside the band"
+        );
+        let k = self.index(i, j);
+        self.band[k] += value;
+    }
+
+    /// y = A x.
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        let (n, kd) = (self.n, self.kd);
+        y[..n].fill(0.0);
+        for i in 0..n {
+            let row = &self.band[i * (kd + 1)..(i + 1) * (kd + 1)];
+            y[i] += row[0] * x[i];
+            for k in 1..=kd.min(i) {
+                let a = row[k];
+                y[i] += a * x[i - k];
+                y[i - k] += a * x[i];
+            }
+        }
+    }
+
+    /// xᵀ A y.
+    pub fn bilinear(&self, x: &[f64], y: &[f64]) -> f64 {
+        let kd = self.kd;
+        let mut s = 0.0;
+        for i in 0..self.n {
+            let row = &self.band[i * (kd + 1)..(i + 1) * (kd + 1)];
+            s += row[0] * x[i] * y[i];
+            for k in 1..=kd.min(i) {
+                s += row[k] * (x[i] * y[i - k] + x[i - k] * y[i]);
+            }
+        }
+        s
+    }
+
+    /// r = b − A x computed with error-free transformations (TwoProduct by FMA,
+    /// TwoSum), so r is accurate to about one rounding of its own size even when
+    /// it is the small difference of large terms.
+    pub fn residual_compensated(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
+        let kd = self.kd;
+        let n = self.n;
+        for i in 0..n {
+            let mut acc = Compensated::new(b[i]);
+            let lo = i.saturating_sub(kd);
+            let hi = (i + kd).min(n - 1);
+            for j in lo..=hi {
+                acc.sub_product(self.get(i, j), x[j]);
+            }
+            r[i] = acc.value();
+        }
+    }
+
+    /// Cholesky factorization A = L Lᵀ.
+    pub fn cholesky(&self) -> Result<BandCholesky, BandedError> {
+        let (n, kd) = (self.n, self.kd);
+        let w = kd + 1;
+        let mut l = self.band.clone();
+        let mut inv_diag = vec![0.0; n];
+        for i in 0..n {
+            let j0 = i.saturating_sub(kd);
+            for j in j0..=i {
+                // s = A(i,j) − Σ_{p} L(i,p) L(j,p), p from max(i−kd, j−kd) to j−1 = j0..j.
+                let mut s = l[i * w + (i - j)];
+                for p in j0..j {
+                    s -= l[i * w + (i - p)] * l[j * w + (j - p)];
+                }
+                if i == j {
+                    if s <= 0.0 || !s.is_finite() {
+                        return Err(BandedError::NotPositiveDefinite { row: i, pivot: s });
+                    }
+                    let d = s.sqrt();
+                    l[i * w] = d;
+                    inv_diag[i] = 1.0 / d;
+                } else {
+                    l[i * w + (i - j)] = s * inv_diag[j];
+                }
+            }
+        }
+        Ok(BandCholesky { n, kd, l, inv_diag })
+    }
+}
+
+/// The Cholesky factor L of a [`SymBand`] matrix (same band layout).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandCholesky {
+    n: usize,
+    kd: usize,
+    l: Vec<f64>,
+    inv_diag: Vec<f64>,
+}
+
+impl BandCholesky {
+    /// Size n.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Solves A x = b in place (b becomes x).
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let (n, kd) = (self.n, self.kd);
+        let w = kd + 1;
+        // L y = b
+        for i in 0..n {
+            let mut s = b[i];
+            let row = &self.l[i * w..(i + 1) * w];
+            for k in 1..=kd.min(i) {
+                s -= row[k] * b[i - k];
+            }
+            b[i] = s * self.inv_diag[i];
+        }
+        // Lᵀ x = y
+        for i in (0..n).rev() {
+            let s = b[i] * self.inv_diag[i];
+            b[i] = s;
+            let row = &self.l[i * w..(i + 1) * w];
+            for k in 1..=kd.min(i) {
+                b[i - k] -= row[k] * s;
+            }
+        }
+    }
+
+    /// Solves A x = b and returns x.
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let mut x = b.to_vec();
+        self.solve_in_place(&mut x);
+        x
+    }
+
+    /// Solves A x = b with `steps` rounds of iterative refinement on the compensated
+    /// residual of the original matrix `a`. Each round shrinks the error by about the
+    /// factor cond(A)·eps, so the small components of x come out with a normwise
+    /// error of a few eps·‖x‖ instead of cond(A)·eps·‖x‖.
+    pub fn solve_refined(&self, a: &SymBand, b: &[f64], steps: usize) -> Vec<f64> {
+        let mut x = self.solve(b);
+        let mut r = vec![0.0; self.n];
+        for _ in 0..steps {
+            a.residual_compensated(&x, b, &mut r);
+            self.solve_in_place(&mut r);
+            for (xi, ri) in x.iter_mut().zip(&r) {
+                *xi += ri;
+            }
+        }
+        x
+    }
+
+    /// log det A = 2 Σ log L_ii.
+    pub fn log_det(&self) -> f64 {
+        2.0 * self.inv_diag.iter().map(|d| -d.ln()).sum::<f64>()
+    }
+}
+
+/// Compensated accumulation (Ogita–Rump–Oishi Sum2/Dot2): value plus running error.
+#[derive(Debug, Clone, Copy)]
+struct Compensated {
+    sum: f64,
+    err: f64,
+}
+
+impl Compensated {
+    fn new(start: f64) -> Self {
+        Self {
+            sum: start,
+            err: 0.0,
+        }
+    }
+
+    /// sum −= a·b with the product's and the addition's rounding errors kept.
+    #[inline]
+    fn sub_product(&mut self, a: f64, b: f64) {
+        let p = -a * b;
+        let pe = (-a).mul_add(b, -p); // exact: −a·b = p + pe
+        let s = self.sum + p;
+        let z = s - self.sum;
+        let se = (self.sum - (s - z)) + (p - z); // TwoSum error
+        self.sum = s;
+        self.err += pe + se;
+    }
+
+    fn value(self) -> f64 {
+        self.sum + self.err
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tridiagonal [−1, 2, −1] matrix plus a shift, a classic SPD band matrix.
+    fn laplacian(n: usize, shift: f64) -> SymBand {
+        let mut a = SymBand::zeros(n, 1);
+        for i in 0..n {
+            a.add(i, i, 2.0 + shift);
+            if i > 0 {
+                a.add(i, i - 1, -1.0);
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn cholesky_solves_against_dense_elimination() {
+        // kd = 3 random-ish SPD matrix (diagonally dominant), compared with a dense solve.
+        let n = 9;
+        let mut a = SymBand::zeros(n, 3);
+        for i in 0..n {
+            a.add(i, i, 10.0 + i as f64);
+            for k in 1..=3.min(i) {
+                a.add(i, i - k, ((i * 7 + k * 3) % 5) as f64 * 0.3 - 0.6);
+            }
+        }
+        let b: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+        let x = a.cholesky().unwrap().solve(&b);
+        // dense Gaussian elimination
+        let mut m: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                let mut row: Vec<f64> = (0..n).map(|j| a.get(i, j)).collect();
+                row.push(b[i]);
+                row
+            })
+            .collect();
+        for k in 0..n {
+            for i in k + 1..n {
+                let f = m[i][k] / m[k][k];
+                for j in k..=n {
+                    m[i][j] -= f * m[k][j];
+                }
+            }
+        }
+        let mut xd = vec![0.0; n];
+        for i in (0..n).rev() {
+            let s: f64 = (i + 1..n).map(|j| m[i][j] * xd[j]).sum();
+            xd[i] = (m[i][n] - s) / m[i][i];
+        }
+        for i in 0..n {
+            assert!((x[i] - xd[i]).abs() < 1e-14, "{i}: {} vs {}", x[i], xd[i]);
+        }
+        let mut ax = vec![0.0; n];
+        a.mul_vec(&x, &mut ax);
+        for i in 0..n {
+            assert!((ax[i] - b[i]).abs() < 1e-13);
+        }
+        assert!(
+            (a.bilinear(&x, &x) - x.iter().zip(&ax).map(|(p, q)| p * q).sum::<f64>()).abs() < 1e-12
+        );
+    }
+
+    #[test]
+    fn non_positive_definite_is_an_error_not_a_panic() {
+        let a = laplacian(5, -3.0);
+        assert!(matches!(
+            a.cholesky(),
+            Err(BandedError::NotPositiveDefinite { .. })
+        ));
+    }
+
+    #[test]
+    fn log_det_of_laplacian_is_log_of_n_plus_one() {
+        // det of the n×n [−1, 2, −1] matrix is n + 1.
+        let a = laplacian(50, 0.0);
+        let f = a.cholesky().unwrap();
+        assert!((f.log_det() - 51f64.ln()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn compensated_residual_is_exact_for_representable_cancellation() {
+        // b − A x where the terms cancel to a tiny exact value.
+        let mut a = SymBand::zeros(2, 1);
+        a.add(0, 0, 1.0 + f64::EPSILON);
+        a.add(1, 1, 1.0);
+        a.add(1, 0, 0.0);
+        let x = [1.0 + f64::EPSILON, 1.0];
+        let b = [1.0 + 2.0 * f64::EPSILON, 1.0];
+        let mut r = [0.0; 2];
+        a.residual_compensated(&x, &b, &mut r);
+        // exact: b0 − (1+ε)² = −ε²
+        assert!((r[0] + f64::EPSILON * f64::EPSILON).abs() < 1e-40);
+        assert!(r[1].abs() < 1e-300);
+    }
+
+    #[test]
+    fn refinement_does_not_degrade_a_good_solve() {
+        let a = laplacian(200, 1e-3);
+        let f = a.cholesky().unwrap();
+        let b: Vec<f64> = (0..200).map(|i| ((i % 7) as f64) - 3.0).collect();
+        let x = f.solve_refined(&a, &b, 2);
+        let mut r = vec![0.0; 200];
+        a.residual_compensated(&x, &b, &mut r);
+        let rn = r.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(rn < 1e-12, "residual {rn}");
+    }
+}

@@ -1,0 +1,264 @@
+//! A uniform mesh of N cubic Hermite elements on [0, l] and the assembled (banded)
+//! matrices.
+//!
+//! Degrees of freedom (n = 2N + 1), one layout for all of the crate:
+//! index 0 is the slope at the root, then node j = 1..N contributes its transverse
+//! displacement at index 2j − 1 and its slope at index 2j. The root displacement is
+//! not a degree of freedom (the joint is at the origin). The tip displacement is
+//! index 2N − 1.
+//!
+//! The same layout serves two coordinate sets:
+//! * *absolute* transverse coordinates (positions or velocities in the rotating
+//!   frame but including the rigid rotation): index 0 is then the hub angle (rate)
+//!   q1, because the link is clamped to the hub; the mass and stiffness matrices are
+//!   banded (half-bandwidth 3);
+//! * *relative* (elastic) coordinates of the paper, w measured from the rigid-body
+//!   state: index 0 is then q1 and the elastic entries are the nodal w, w'.
+//!
+//! They are related by U = v + v₀·(r − e₀), with r the nodal vector of the rigid
+//! rotation w = x (r₀ = 1, r_{2j−1} = x_j, r_{2j} = 1), because Hermite cubics
+//! reproduce x·q̇1 exactly.
+
+use super::banded::SymBand;
+use super::element;
+use crate::model::Polynomial;
+
+/// Half-bandwidth of the assembled matrices.
+pub const HALF_BANDWIDTH: usize = 3;
+
+/// A uniform mesh.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mesh {
+    /// Number of elements N ≥ 1.
+    pub elements: usize,
+    /// Link length l, m.
+    pub length: f64,
+}
+
+impl Mesh {
+    /// N elements of equal length on [0, l].
+    pub fn new(length: f64, elements: usize) -> Self {
+        assert!(elements >= 1, "a mesh needs at least one element");
+        Self { elements, length }
+    }
+
+    /// Element length h = l/N, m.
+    pub fn h(&self) -> f64 {
+        self.length / self.elements as f64
+    }
+
+    /// Number of degrees of freedom 2N + 1.
+    pub fn dofs(&self) -> usize {
+        2 * self.elements + 1
+    }
+
+    /// x of node j, m.
+    pub fn node_x(&self, j: usize) -> f64 {
+        if j == self.elements {
+            self.length
+        } else {
+            j as f64 * self.h()
+        }
+    }
+
+    /// Index of the displacement of node j (none for the root).
+    pub fn displacement_dof(j: usize) -> Option<usize> {
+        if j == 0 { None } else { Some(2 * j - 1) }
+    }
+
+    /// Index of the slope of node j.
+    pub fn slope_dof(j: usize) -> usize {
+        2 * j
+    }
+
+    /// Index of the tip displacement.
+    pub fn tip(&self) -> usize {
+        2 * self.elements - 1
+    }
+
+    /// Global indices of element e's local DOFs (w₁, θ₁, w₂, θ₂).
+    pub fn element_dofs(e: usize) -> [Option<usize>; 4] {
+        [
+            Self::displacement_dof(e),
+            Some(Self::slope_dof(e)),
+            Self::displacement_dof(e + 1),
+            Some(Self::slope_dof(e + 1)),
+        ]
+    }
+
+    fn assemble(&self, mut element_matrix: impl FnMut(usize) -> element::Mat4) -> SymBand {
+        let mut a = SymBand::zeros(self.dofs(), HALF_BANDWIDTH);
+        for e in 0..self.elements {
+            let k = element_matrix(e);
+            let dofs = Self::element_dofs(e);
+            for i in 0..4 {
+                let Some(gi) = dofs[i] else { continue };
+                for j in 0..=i {
+                    let Some(gj) = dofs[j] else { continue };
+                    if gi == gj && i != j {
+                        continue;
+                    }
+                    a.add(gi, gj, k[i][j]);
+                }
+            }
+        }
+        a
+    }
+
+    /// Consistent mass of the link alone, M_b = ∫ρA NNᵀ, kg (and kg m, kg m²).
+    pub fn mass_matrix(&self, linear_density: f64) -> SymBand {
+        let m = element::mass(linear_density, self.h());
+        self.assemble(|_| m)
+    }
+
+    /// Bending stiffness K = ∫EI N''N''ᵀ, N/m (and N, N m).
+    pub fn stiffness_matrix(&self, flexural_rigidity: f64) -> SymBand {
+        let k = element::stiffness(flexural_rigidity, self.h());
+        self.assemble(|_| k)
+    }
+
+    /// Geometric stiffness K_G = ∫P N'N'ᵀ of an axial force P(x), N.
+    pub fn geometric_stiffness_matrix(&self, axial_force: &Polynomial) -> SymBand {
+        let h = self.h();
+        self.assemble(|e| element::geometric_stiffness(axial_force, self.node_x(e), h))
+    }
+
+    /// Consistent nodal vector ∫ f N dx of a distributed quantity f(x).
+    pub fn load_vector(&self, f: &Polynomial) -> Vec<f64> {
+        let mut v = vec![0.0; self.dofs()];
+        if f.is_zero() {
+            return v;
+        }
+        let h = self.h();
+        for e in 0..self.elements {
+            let fe = element::consistent_load(f, self.node_x(e), h);
+            for (i, d) in Self::element_dofs(e).iter().enumerate() {
+                if let Some(g) = d {
+                    v[*g] += fe[i];
+                }
+            }
+        }
+        v
+    }
+
+    /// Hermite interpolation of p: nodal values p(x_j) and slopes p'(x_j); entry 0 is p'(0).
+    pub fn interpolate(&self, p: &Polynomial) -> Vec<f64> {
+        let mut v = vec![0.0; self.dofs()];
+        let dp = p.derivative();
+        v[0] = dp.eval(0.0);
+        for j in 1..=self.elements {
+            let x = self.node_x(j);
+            v[2 * j - 1] = p.eval(x);
+            v[2 * j] = dp.eval(x);
+        }
+        v
+    }
+
+    /// Nodal vector r of the rigid rotation w = x.
+    pub fn rigid_rotation(&self) -> Vec<f64> {
+        let mut r = vec![0.0; self.dofs()];
+        r[0] = 1.0;
+        for j in 1..=self.elements {
+            r[2 * j - 1] = self.node_x(j);
+            r[2 * j] = 1.0;
+        }
+        r
+    }
+
+    /// The field and its slope at x from nodal values u (layout above; root displacement 0).
+    pub fn eval_field(&self, u: &[f64], x: f64) -> (f64, f64) {
+        let h = self.h();
+        let e = ((x / h).floor() as usize).min(self.elements - 1);
+        let s = ((x - self.node_x(e)) / h).clamp(0.0, 1.0);
+        let n = element::shape(h, s);
+        let dn = element::shape_dx(h, s);
+        let mut v = 0.0;
+        let mut d = 0.0;
+        for (i, dof) in Self::element_dofs(e).iter().enumerate() {
+            if let Some(g) = dof {
+                v += n[i] * u[*g];
+                d += dn[i] * u[*g];
+            }
+        }
+        (v, d)
+    }
+
+    /// Absolute from relative coordinates: U = v + v₀·(r − e₀).
+    pub fn relative_to_absolute(&self, v: &[f64]) -> Vec<f64> {
+        let v0 = v[0];
+        let mut u = v.to_vec();
+        for j in 1..=self.elements {
+            u[2 * j - 1] += v0 * self.node_x(j);
+            u[2 * j] += v0;
+        }
+        u
+    }
+
+    /// Relative from absolute coordinates: v = U − U₀·(r − e₀).
+    pub fn absolute_to_relative(&self, u: &[f64]) -> Vec<f64> {
+        let u0 = u[0];
+        let mut v = u.to_vec();
+        for j in 1..=self.elements {
+            v[2 * j - 1] -= u0 * self.node_x(j);
+            v[2 * j] -= u0;
+        }
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn assembled_mass_gives_exact_integrals_of_interpolated_fields() {
+        // For cubic fields, interpolation is exact, so uᵀ M_b u = ρA ∫u² exactly.
+        let mesh = Mesh::new(0.725, 7);
+        let rho_a = 0.874;
+        let m = mesh.mass_matrix(rho_a);
+        let p = Polynomial::new(vec![0.0, 0.0, 0.3, -0.2]);
+        let u = mesh.interpolate(&p);
+        let exact = rho_a * p.mul(&p).integral(0.725);
+        assert!((m.bilinear(&u, &u) - exact).abs() < 1e-15 * exact.abs().max(1.0) * 10.0);
+        // rᵀ M_b r = ρA l³/3 (rigid rotation) and rᵀ M_b u = ρA ∫x u.
+        let r = mesh.rigid_rotation();
+        assert!((m.bilinear(&r, &r) - rho_a * 0.725f64.powi(3) / 3.0).abs() < 1e-14);
+        let xu = rho_a * p.times_x().integral(0.725);
+        assert!((m.bilinear(&r, &u) - xu).abs() < 1e-15);
+        // The load vector of ρA·x dotted with u is the same integral.
+        let f = mesh.load_vector(&Polynomial::new(vec![0.0, rho_a]));
+        let dot: f64 = f.iter().zip(&u).map(|(a, b)| a * b).sum();
+        assert!((dot - xu).abs() < 1e-15);
+    }
+
+    #[test]
+    fn stiffness_annihilates_rigid_rotation_and_gives_bending_energy() {
+        let mesh = Mesh::new(1.3, 5);
+        let k = mesh.stiffness_matrix(2.0);
+        let r = mesh.rigid_rotation();
+        let mut kr = vec![0.0; mesh.dofs()];
+        k.mul_vec(&r, &mut kr);
+        assert!(kr.iter().all(|v| v.abs() < 1e-12));
+        // w = x³: ∫EI (6x)² = 12 EI l³.
+        let p = Polynomial::new(vec![0.0, 0.0, 0.0, 1.0]);
+        let u = mesh.interpolate(&p);
+        assert!((k.bilinear(&u, &u) - 12.0 * 2.0 * 1.3f64.powi(3)).abs() < 1e-11);
+    }
+
+    #[test]
+    fn relative_absolute_round_trip_and_field_evaluation() {
+        let mesh = Mesh::new(2.0, 4);
+        let v: Vec<f64> = (0..mesh.dofs()).map(|i| (i as f64 * 0.37).cos()).collect();
+        let back = mesh.absolute_to_relative(&mesh.relative_to_absolute(&v));
+        for (a, b) in v.iter().zip(&back) {
+            assert!((a - b).abs() < 1e-15);
+        }
+        let p = Polynomial::new(vec![0.0, 0.0, 1.0, -0.25]);
+        let u = mesh.interpolate(&p);
+        for x in [0.0, 0.3, 1.0, 1.7, 2.0] {
+            let (w, dw) = mesh.eval_field(&u, x);
+            assert!((w - p.eval(x)).abs() < 1e-14);
+            assert!((dw - p.eval_derivative(x)).abs() < 1e-13);
+        }
+    }
+}

@@ -1,0 +1,10 @@
+//! The discretized link: cubic Hermite elements with consistent mass, banded
+//! assembly and banded Cholesky solves.
+
+pub mod banded;
+pub mod element;
+pub mod mesh;
+pub mod quadrature;
+
+pub use banded::{BandCholesky, BandedError, SymBand};
+pub use mesh::Mesh;

@@ -1,0 +1,273 @@
+//! The analytical solution of the impulsive motion of the continuous beam
+//! (Eqs. 20–25), in closed form, for every contact law and impressed impulse.
+//!
+//! With the notation of the [module docs](super): D = J_r + ρA∫w² + m_e q6², the
+//! object's velocity and impulse in rotating components v = (v_t, v_n),
+//! I_ob = (I_t, I_n), the tip's transverse velocity u = l q̇1 + q̇6 and the
+//! relative velocity g = v_ob − v_tip = (v_t + q6 q̇1, v_n − u). The tangential pair
+//! (q̇1, v_t) and the normal pair (u, v_n) decouple, because the continuous arm's
+//! tip mobility is diagonal.
+//!
+//! Tangential, constrained to g_t⁺ = r_t (capture, stick: r_t = 0). Eliminating
+//! Λ_t from D Δq̇1 = J + q6 Λ_t and m_ob Δv_t = Λ_t + I_t with v_t⁺ = r_t − q6 q̇1⁺:
+//!
+//!   q̇1⁺ = [D q̇1⁻ + J − q6 (m_ob v_t⁻ + I_t) + q6 m_ob r_t] / (D + m_ob q6²).    (23)
+//!
+//! This is the paper's Eq. (23) (its numerator term I_q1 − l I_q6 − ∫x I_w is our J,
+//! and v_t = cos q1 q̇2 + sin q1 q̇3). Unconstrained (frictionless, free): q̇1⁺ = q̇1⁻ + J/D.
+//!
+//! Normal, constrained to g_n⁺ = r_n (capture: 0; collision: −e g_n⁻). Momentum
+//! m_e u + m_ob v_n changes by I_tip + I_n, and v_n⁺ = u⁺ + r_n:
+//!
+//!   u⁺ = [m_e u⁻ + m_ob v_n⁻ + I_tip + I_n − m_ob r_n] / (m_e + m_ob),  q̇6⁺ = u⁺ − l q̇1⁺.  (24)
+//!
+//! **The printed Eq. (24) has sign errors.** Expanding ours for the capture: the
+//! coefficient of (q̇3⁻ + I_q3/m_ob) is +[m_ob cos q1/(m_e + m_ob) + m_ob q6 l sin q1/D′]
+//! (printed: −[m_ob cos q1/(m_e+m_ob) − m_ob q6 l sin q1/D′]), and the last two terms are
+//! +l² I_q6/D′ and −l (I_q1 − ∫x I_w)/D′ (printed with the opposite signs), D′ = D + m_ob q6².
+//! The printed form contradicts the paper's own special case Eq. (26), q̇6⁺ = m_ob q̇3⁻/(m_e + m_ob),
+//! which ours reproduces. Checked three ways in tests: the closed form below, a direct
+//! dense solve of the Jourdain equations (`tests/impulse_reference.rs`), and the limit of
+//! the finite-element solution as elements grow.
+//!
+//! Interior, Eq. (25): ẇ⁺(x) = ẇ⁻(x) + I_w(x)/ρA − x (q̇1⁺ − q̇1⁻): the velocity field
+//! jumps away from the tip too whenever q̇1 jumps (the paper's "non-trivial
+//! phenomenon"), and q̇6⁺ generally differs from ẇ⁺(l) — the tip's velocity is
+//! discontinuous, which is why the FE tip rate converges only at O(h).
+
+use super::{ImpulseError, ImpulseProblem, Outcome, contact_targets, with_detachment};
+use crate::model::{ObjectInertia, Polynomial, to_inertial, to_rotating};
+
+/// The continuous solution: the reported outcome and the post-event velocity field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuousSolution {
+    /// The reported quantities.
+    pub outcome: Outcome,
+    /// Post-event deflection rate ẇ⁺(x) of the interior of the link (Eq. 25), m/s.
+    pub deflection_rate: Polynomial,
+    /// Pre-event tip rate q̇6⁻ = ẇ⁻(l), m/s.
+    pub tip_rate_before: f64,
+}
+
+/// Mechanical state of the continuous arm and the object at the frozen configuration,
+/// used to evaluate energy and angular momentum.
+struct Inertia<'a> {
+    problem: &'a ImpulseProblem,
+    /// D = J_r + ρA∫w² + m_e q6², kg m².
+    d: f64,
+    /// q6 = w(l), m.
+    q6: f64,
+}
+
+impl Inertia<'_> {
+    /// Kinetic energy of arm and object, J: ½Dq̇1² + ½∫ρA(xq̇1 + ẇ)² + ½m_e u² + ½m_ob|v|².
+    fn energy(&self, q1dot: f64, wdot: &Polynomial, u: f64, v_ob: [f64; 2]) -> f64 {
+        let arm = &self.problem.arm;
+        let abs = wdot.add(&Polynomial::new(vec![0.0, q1dot]));
+        let field = arm.linear_density * abs.mul(&abs).integral(arm.length);
+        let object = match self.problem.object.inertia {
+            ObjectInertia::Mass(m) => m * (v_ob[0] * v_ob[0] + v_ob[1] * v_ob[1]),
+            ObjectInertia::Fixed => 0.0,
+        };
+        0.5 * (self.d * q1dot * q1dot + field + arm.tip_mass * u * u + object)
+    }
+
+    /// Angular momentum about the joint, kg m²/s: p1 + m_ob (l v_n − q6 v_t) (rotating components).
+    fn angular_momentum(&self, q1dot: f64, wdot: &Polynomial, u: f64, v_rot: [f64; 2]) -> f64 {
+        let arm = &self.problem.arm;
+        let l = arm.length;
+        let abs = wdot.add(&Polynomial::new(vec![0.0, q1dot]));
+        let p1 =
+            self.d * q1dot + arm.linear_density * abs.times_x().integral(l) + arm.tip_mass * l * u;
+        let object = match self.problem.object.inertia {
+            ObjectInertia::Mass(m) => m * (l * v_rot[1] - self.q6 * v_rot[0]),
+            ObjectInertia::Fixed => 0.0,
+        };
+        p1 + object
+    }
+}
+
+/// Solves the event for the continuous beam in closed form (Eqs. 23–25, corrected).
+pub fn solve_continuous(problem: &ImpulseProblem) -> Result<ContinuousSolution, ImpulseError> {
+    with_detachment(problem, solve_without_detachment, |s| {
+        s.outcome.contact_impulse
+    })
+}
+
+fn solve_without_detachment(problem: &ImpulseProblem) -> Result<ContinuousSolution, ImpulseError> {
+    let arm = &problem.arm;
+    let state = &problem.state;
+    let imp = &problem.event.impulses;
+    let (l, rho_a, m_e) = (arm.length, arm.linear_density, arm.tip_mass);
+    let q1 = state.joint_angle;
+
+    let q6 = state.deflection.eval(l);
+    let w_sq = rho_a * state.deflection.mul(&state.deflection).integral(l);
+    let d = arm.hub_inertia + w_sq + m_e * q6 * q6;
+    let inertia = Inertia { problem, d, q6 };
+
+    let q1dot_m = state.joint_rate;
+    let tip_rate_m = state.deflection_rate.eval(l);
+    let u_m = l * q1dot_m + tip_rate_m;
+    let v_m = to_rotating(q1, problem.object.velocity);
+    let i_ob = to_rotating(q1, imp.object);
+    let (j, i_tip) = (imp.joint, imp.tip);
+
+    let g_m = [v_m[0] + q6 * q1dot_m, v_m[1] - u_m];
+    let targets = contact_targets(problem.event.contact, g_m);
+    let inertia_ob = problem.object.inertia;
+
+    // Tangential pair (q̇1, v_t), Eq. (23).
+    let (q1dot_p, v_t_p, lambda_t) = match (targets[0], inertia_ob) {
+        (None, _) => {
+            let v_t = match inertia_ob {
+                ObjectInertia::Mass(m) => free_velocity(v_m[0], i_ob[0], m, "object")?,
+                ObjectInertia::Fixed => v_m[0],
+            };
+            (q1dot_m + j / d, v_t, 0.0)
+        }
+        (Some(r_t), ObjectInertia::Mass(m)) => {
+            let q1dot =
+                (d * q1dot_m + j - q6 * (m * v_m[0] + i_ob[0]) + q6 * m * r_t) / (d + m * q6 * q6);
+            let v_t = r_t - q6 * q1dot;
+            (q1dot, v_t, m * (v_t - v_m[0]) - i_ob[0])
+        }
+        (Some(r_t), ObjectInertia::Fixed) => {
+            if q6 != 0.0 {
+                let q1dot = (r_t - v_m[0]) / q6;
+                (q1dot, v_m[0], (d * (q1dot - q1dot_m) - j) / q6)
+            } else if (v_m[0] - r_t).abs() <= 1e-12 * (1.0 + v_m[0].abs()) {
+                // The straight link's tip cannot move along t, nor can the wall: the
+                // tangential constraint holds by itself and carries no determinate impulse.
+                (q1dot_m + j / d, v_m[0], 0.0)
+            } else {
+                return Err(ImpulseError::Inconsistent(
+                    "a fixed object moving along the undeformed link cannot be held by its tip"
+                        .into(),
+                ));
+            }
+        }
+    };
+
+    // Normal pair (u, v_n), Eq. (24).
+    let (u_p, v_n_p, lambda_n) = match (targets[1], inertia_ob) {
+        (None, _) => {
+            let u = free_velocity(u_m, i_tip, m_e, "end effector")?;
+            let v_n = match inertia_ob {
+                ObjectInertia::Mass(m) => free_velocity(v_m[1], i_ob[1], m, "object")?,
+                ObjectInertia::Fixed => v_m[1],
+            };
+            (u, v_n, 0.0)
+        }
+        (Some(r_n), ObjectInertia::Mass(m)) => {
+            if m_e + m <= 0.0 {
+                return Err(ImpulseError::Indeterminate(
+                    "with zero tip mass and zero object mass the contact velocity is undetermined"
+                        .into(),
+                ));
+            }
+            let u = (m_e * u_m + m * v_m[1] + i_tip + i_ob[1] - m * r_n) / (m_e + m);
+            let v_n = u + r_n;
+            (u, v_n, m * (v_n - v_m[1]) - i_ob[1])
+        }
+        (Some(r_n), ObjectInertia::Fixed) => {
+            let u = v_m[1] - r_n;
+            (u, v_m[1], i_tip - m_e * (u - u_m))
+        }
+    };
+
+    let dq1 = q1dot_p - q1dot_m;
+    // Eq. (25): ẇ⁺ = ẇ⁻ + I_w/ρA − x Δq̇1.
+    let wdot_p = state
+        .deflection_rate
+        .add(&imp.distributed.scale(1.0 / rho_a))
+        .add(&Polynomial::new(vec![0.0, -dq1]));
+    let tip_rate_p = u_p - l * q1dot_p;
+
+    // Joint reaction: change of the arm's linear momentum minus the external impulses.
+    // Along n it vanishes identically (Eqs. 21–22); along t the rigid link carries it.
+    let first_moment = rho_a * state.deflection.integral(l) + m_e * q6;
+    let reaction = [lambda_t - dq1 * first_moment, 0.0];
+
+    let v_p = [v_t_p, v_n_p];
+    let outcome = Outcome {
+        joint_rate: q1dot_p,
+        tip_rate: tip_rate_p,
+        object_velocity: to_inertial(q1, v_p),
+        contact_impulse: to_inertial(q1, [lambda_t, lambda_n]),
+        joint_reaction_impulse: to_inertial(q1, reaction),
+        energy_before: inertia.energy(q1dot_m, &state.deflection_rate, u_m, v_m),
+        energy_after: inertia.energy(q1dot_p, &wdot_p, u_p, v_p),
+        angular_momentum_before: inertia.angular_momentum(
+            q1dot_m,
+            &state.deflection_rate,
+            u_m,
+            v_m,
+        ),
+        angular_momentum_after: inertia.angular_momentum(q1dot_p, &wdot_p, u_p, v_p),
+    };
+    Ok(ContinuousSolution {
+        outcome,
+        deflection_rate: wdot_p,
+        tip_rate_before: tip_rate_m,
+    })
+}
+
+/// v + I/m for a body that no constraint touches; a massless body may take no impulse.
+fn free_velocity(v: f64, impulse: f64, mass: f64, body: &'static str) -> Result<f64, ImpulseError> {
+    if mass > 0.0 {
+        Ok(v + impulse / mass)
+    } else if impulse == 0.0 {
+        Ok(v)
+    } else {
+        Err(ImpulseError::MasslessImpulse(body))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::impulse::{Contact, Event, ImpulseProblem, Tangential};
+
+    #[test]
+    fn paper_capture_reduces_to_eq_26() {
+        // Eq. (26): q̇1⁺ = 0, q̇6⁺ = m_ob q̇3⁻/(m_e + m_ob) = 0.5·(−0.76)/1.05.
+        let s = solve_continuous(&ImpulseProblem::paper()).unwrap();
+        assert!(s.outcome.joint_rate.abs() < 1e-300);
+        let expected = 0.5 * -0.76 / 1.05;
+        assert!((s.outcome.tip_rate - expected).abs() < 1e-16);
+        assert!((s.outcome.tip_rate - -0.361904762).abs() < 5e-10);
+        assert!(s.deflection_rate.is_zero());
+        // Perfectly plastic: energy lost = ½ μ v², μ = m_e m_ob/(m_e + m_ob).
+        let mu = 0.55 * 0.5 / 1.05;
+        let lost = s.outcome.energy_before - s.outcome.energy_after;
+        assert!((lost - 0.5 * mu * 0.76 * 0.76).abs() < 1e-15);
+    }
+
+    #[test]
+    fn detachment_impulse_reproduces_eq_27() {
+        let mut p = ImpulseProblem::paper();
+        p.event.impulses.object = [0.0, -0.02];
+        let s = solve_continuous(&p).unwrap();
+        let expected = 0.5 / 1.05 * (-0.76 + -0.02 / 0.5);
+        assert!((s.outcome.tip_rate - expected).abs() < 1e-16);
+    }
+
+    #[test]
+    fn elastic_frictionless_collision_of_two_point_masses() {
+        // Undeformed arm at rest: the tip behaves as a free point mass m_e along n.
+        let mut p = ImpulseProblem::paper();
+        p.event = Event {
+            contact: Contact::Collision {
+                restitution: 1.0,
+                tangential: Tangential::Frictionless,
+            },
+            ..Event::capture()
+        };
+        let s = solve_continuous(&p).unwrap();
+        let (m1, m2, v) = (0.55, 0.5, -0.76);
+        assert!((s.outcome.tip_rate - 2.0 * m2 * v / (m1 + m2)).abs() < 1e-15);
+        assert!((s.outcome.object_velocity[1] - (m2 - m1) * v / (m1 + m2)).abs() < 1e-15);
+        assert!((s.outcome.energy_before - s.outcome.energy_after).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,320 @@
+//! A checked reader over a parsed TOML table: keys outside a section's schema are
+//! reported by their dotted path, and every value is checked for type and range with
+//! an error that names the key, the allowed range and the unit.
+
+use super::ScenarioError;
+use crate::model::Polynomial;
+use toml::{Table, Value};
+
+/// A numeric range constraint, with the unit for the message.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Range {
+    /// Any finite value.
+    Finite,
+    /// > 0.
+    Positive,
+    /// ≥ 0.
+    NonNegative,
+    /// In [lo, hi].
+    Closed(f64, f64),
+}
+
+impl Range {
+    fn check(self, v: f64) -> Result<(), String> {
+        if !v.is_finite() {
+            return Err("must be a finite number".into());
+        }
+        match self {
+            Range::Finite => Ok(()),
+            Range::Positive if v > 0.0 => Ok(()),
+            Range::Positive => Err("must be > 0".into()),
+            Range::NonNegative if v >= 0.0 => Ok(()),
+            Range::NonNegative => Err("must be ≥ 0".into()),
+            Range::Closed(lo, hi) if (lo..=hi).contains(&v) => Ok(()),
+            Range::Closed(lo, hi) => Err(format!("must be in [{lo}, {hi}]")),
+        }
+    }
+}
+
+/// One table of the scenario, with its dotted path.
+pub(crate) struct Section<'a> {
+    source: &'a str,
+    path: String,
+    table: &'a Table,
+}
+
+impl<'a> Section<'a> {
+    pub(crate) fn root(source: &'a str, table: &'a Table) -> Self {
+        Self {
+            source,
+            path: String::new(),
+            table,
+        }
+    }
+
+    /// The dotted path of a key in this section.
+    pub(crate) fn key_path(&self, key: &str) -> String {
+        if self.path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.path)
+        }
+    }
+
+    /// An error about `key` of this section.
+    pub(crate) fn error(&self, key: &str, message: impl Into<String>) -> ScenarioError {
+        ScenarioError::new(self.source, self.key_path(key), message)
+    }
+
+    fn get(&self, key: &str) -> Option<&'a Value> {
+        self.table.get(key)
+    }
+
+    /// True when the key is present (marks nothing).
+    pub(crate) fn has(&self, key: &str) -> bool {
+        self.table.contains_key(key)
+    }
+
+    /// A sub-table, if present.
+    pub(crate) fn section(&self, key: &str) -> Result<Option<Section<'a>>, ScenarioError> {
+        match self.get(key) {
+            None => Ok(None),
+            Some(Value::Table(t)) => Ok(Some(Section {
+                source: self.source,
+                path: self.key_path(key),
+                table: t,
+            })),
+            Some(other) => {
+                Err(self.error(key, format!("expected a table, found {}", type_name(other))))
+            }
+        }
+    }
+
+    fn number(&self, key: &str, v: &Value) -> Result<f64, ScenarioError> {
+        match v {
+            Value::Float(f) => Ok(*f),
+            Value::Integer(i) => Ok(*i as f64),
+            other => Err(self.error(
+                key,
+                format!("expected a number, found {}", type_name(other)),
+            )),
+        }
+    }
+
+    /// A required number in `range`; `unit` is quoted in messages.
+    pub(crate) fn number_required(
+        &self,
+        key: &str,
+        range: Range,
+        unit: &str,
+    ) -> Result<f64, ScenarioError> {
+        match self.get(key) {
+            None => Err(self.error(key, format!("missing (required, {unit})"))),
+            Some(v) => self.checked(key, v, range, unit),
+        }
+    }
+
+    /// An optional number in `range`.
+    pub(crate) fn number_optional(
+        &self,
+        key: &str,
+        range: Range,
+        unit: &str,
+    ) -> Result<Option<f64>, ScenarioError> {
+        self.get(key)
+            .map(|v| self.checked(key, v, range, unit))
+            .transpose()
+    }
+
+    /// A number with a default.
+    pub(crate) fn number_or(
+        &self,
+        key: &str,
+        default: f64,
+        range: Range,
+        unit: &str,
+    ) -> Result<f64, ScenarioError> {
+        Ok(self.number_optional(key, range, unit)?.unwrap_or(default))
+    }
+
+    fn checked(
+        &self,
+        key: &str,
+        v: &Value,
+        range: Range,
+        unit: &str,
+    ) -> Result<f64, ScenarioError> {
+        let x = self.number(key, v)?;
+        range
+            .check(x)
+            .map(|_| x)
+            .map_err(|m| self.error(key, format!("= {x}: {m} ({unit})")))
+    }
+
+    /// An integer in [lo, hi] (a float with an integral value is accepted).
+    pub(crate) fn integer_or(
+        &self,
+        key: &str,
+        default: u64,
+        lo: u64,
+        hi: u64,
+    ) -> Result<u64, ScenarioError> {
+        let Some(v) = self.get(key) else {
+            return Ok(default);
+        };
+        let x = match v {
+            Value::Integer(i) => *i as f64,
+            Value::Float(f) if f.fract() == 0.0 => *f,
+            other => {
+                return Err(self.error(
+                    key,
+                    format!("expected an integer, found {}", type_name(other)),
+                ));
+            }
+        };
+        if !(lo as f64..=hi as f64).contains(&x) {
+            return Err(self.error(key, format!("= {x}: must be an integer in [{lo}, {hi}]")));
+        }
+        Ok(x as u64)
+    }
+
+    /// A boolean with a default.
+    pub(crate) fn bool_or(&self, key: &str, default: bool) -> Result<bool, ScenarioError> {
+        match self.get(key) {
+            None => Ok(default),
+            Some(Value::Boolean(b)) => Ok(*b),
+            Some(other) => Err(self.error(
+                key,
+                format!("expected true or false, found {}", type_name(other)),
+            )),
+        }
+    }
+
+    /// A string that must be one of `choices`, with a default.
+    pub(crate) fn choice_or(
+        &self,
+        key: &str,
+        default: &'static str,
+        choices: &[&'static str],
+    ) -> Result<&'static str, ScenarioError> {
+        let Some(v) = self.get(key) else {
+            return Ok(default);
+        };
+        let list = choices
+            .iter()
+            .map(|c| format!("\"{c}\""))
+            .collect::<Vec<_>>()
+            .join(", ");
+        match v {
+            Value::String(s) => choices
+                .iter()
+                .find(|c| **c == s.as_str())
+                .copied()
+                .ok_or_else(|| self.error(key, format!("= \"{s}\": must be one of {list}"))),
+            other => Err(self.error(
+                key,
+                format!("expected one of {list}, found {}", type_name(other)),
+            )),
+        }
+    }
+
+    /// A pair of finite numbers, with a default.
+    pub(crate) fn pair_or(
+        &self,
+        key: &str,
+        default: [f64; 2],
+        unit: &str,
+    ) -> Result<[f64; 2], ScenarioError> {
+        let Some(v) = self.get(key) else {
+            return Ok(default);
+        };
+        let values = self.numbers(key, v, unit)?;
+        if values.len() != 2 {
+            return Err(self.error(
+                key,
+                format!(
+                    "expected an array of 2 numbers ({unit}), found {}",
+                    values.len()
+                ),
+            ));
+        }
+        Ok([values[0], values[1]])
+    }
+
+    /// A required pair.
+    pub(crate) fn pair_required(&self, key: &str, unit: &str) -> Result<[f64; 2], ScenarioError> {
+        if !self.has(key) {
+            return Err(self.error(key, format!("missing (required, [x0, y0] in {unit})")));
+        }
+        self.pair_or(key, [0.0; 2], unit)
+    }
+
+    /// Polynomial coefficients c_0, c_1, ... (default: zero).
+    pub(crate) fn polynomial(&self, key: &str, unit: &str) -> Result<Polynomial, ScenarioError> {
+        match self.get(key) {
+            None => Ok(Polynomial::zero()),
+            Some(v) => Ok(Polynomial::new(self.numbers(key, v, unit)?)),
+        }
+    }
+
+    fn numbers(&self, key: &str, v: &Value, unit: &str) -> Result<Vec<f64>, ScenarioError> {
+        let Value::Array(items) = v else {
+            return Err(self.error(
+                key,
+                format!(
+                    "expected an array of numbers ({unit}), found {}",
+                    type_name(v)
+                ),
+            ));
+        };
+        items
+            .iter()
+            .enumerate()
+            .map(|(i, item)| {
+                let x = match item {
+                    Value::Float(f) => *f,
+                    Value::Integer(n) => *n as f64,
+                    other => {
+                        return Err(self.error(
+                            &format!("{key}.{i}"),
+                            format!("expected a number, found {}", type_name(other)),
+                        ));
+                    }
+                };
+                if x.is_finite() {
+                    Ok(x)
+                } else {
+                    Err(self.error(
+                        &format!("{key}.{i}"),
+                        format!("= {x}: must be a finite number ({unit})"),
+                    ))
+                }
+            })
+            .collect()
+    }
+
+    /// Errors on the first key that is not in `allowed` (the section's schema).
+    pub(crate) fn finish(&self, allowed: &[&str]) -> Result<(), ScenarioError> {
+        for key in self.table.keys() {
+            if !allowed.contains(&key.as_str()) {
+                return Err(self.error(
+                    key,
+                    format!("unknown key (allowed here: {})", allowed.join(", ")),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn type_name(v: &Value) -> &'static str {
+    match v {
+        Value::String(_) => "a string",
+        Value::Integer(_) => "an integer",
+        Value::Float(_) => "a float",
+        Value::Boolean(_) => "a boolean",
+        Value::Datetime(_) => "a date",
+        Value::Array(_) => "an array",
+        Value::Table(_) => "a table",
+    }
+}
