@@ -1,17 +1,27 @@
+#[path = "../tests/common/mod.rs"]
+mod common;
+use common::*;
 use flexarm::impulse::*;
 fn main() {
-    let p = ImpulseProblem::paper();
-    for n in [5, 10, 15, 20, 40, 100, 1000, 100000] {
-        let s = solve_fe(&p, n).unwrap();
-        println!(
-            "{n} {:.12e} {:.12e} E {:.6e} {:.6e} H {:.3e} {:.3e} R {:?}",
-            s.outcome.joint_rate,
-            s.outcome.tip_rate,
-            s.outcome.energy_before,
-            s.outcome.energy_after,
-            s.outcome.angular_momentum_before,
-            s.outcome.angular_momentum_after,
-            s.outcome.joint_reaction_impulse
-        );
+    let mut rng = Rng::new(5);
+    let mut worst = vec![0.0f64; 41];
+    for _ in 0..3000 {
+        let mut p = random_problem(&mut rng, Impulses::None);
+        p.event.contact = Contact::Collision {
+            restitution: 1.0,
+            tangential: Tangential::Stick,
+        };
+        for n in 1..=40 {
+            let o = solve_fe(&p, n).unwrap().outcome;
+            let g = (o.energy_after - o.energy_before) / o.energy_before;
+            if g > worst[n] {
+                worst[n] = g;
+            }
+        }
+    }
+    for n in 1..=40 {
+        if n < 8 || n % 8 == 0 {
+            println!("{n} {:.3e}", worst[n]);
+        }
     }
 }

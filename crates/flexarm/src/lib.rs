@@ -1,5 +1,44 @@
-//! flexarm: impulsive and finite motion of a flexible arm on a revolute joint.
+//! # flexarm
+//!
+//! Impulsive and finite motion of a flexible robot arm: a rigid hub on a revolute
+//! joint, a uniform Euler–Bernoulli link clamped to it, an end-effector point mass and
+//! an object that the arm captures or hits — the system of J. Kövecses and
+//! W. L. Cleghorn, *Impulsive dynamics of a flexible arm: analytical and numerical
+//! solutions*, Journal of Sound and Vibration 269 (2004) 183–195.
+//!
+//! ## What it computes
+//! * [`impulse`]: the velocity jumps of an impulsive event (capture, collision with
+//!   Newton restitution — frictionless or sticking — and impressed impulses on the
+//!   joint, the tip, the object and along the link) for any pre-impact state, both in
+//!   closed form for the continuous beam ([`impulse::solve_continuous`], the paper's
+//!   Eqs. 20–25 rederived; the printed Eq. 24 has three sign errors) and for the
+//!   finite-element model ([`impulse::solve_fe`], cubic Hermite elements with
+//!   consistent mass, an O(N) banded solve that is accurate even where the paper's
+//!   solver hit round-off);
+//! * [`impulse::convergence`]: FE → continuous convergence studies (the paper's Table 1).
+//!
+//! ## Model assumptions
+//! Planar (horizontal) motion; the link is inextensible along its axis and bends
+//! in the plane (Euler–Bernoulli, no shear, no rotary inertia); the end effector and
+//! the object are point masses; the configuration is frozen during an event. The
+//! kinetic energy is the paper's Eq. (15), evaluated at the pre-impact configuration.
+//!
+//! ## Units
+//! SI throughout: lengths m, masses kg, times s, angles rad, impulses N s (torque
+//! impulses N m s), energies J, angular momenta kg m²/s.
+//!
+//! ## Example
+//! ```
+//! use flexarm::impulse::{ImpulseProblem, solve_continuous, solve_fe};
+//!
+//! let paper = ImpulseProblem::paper(); // capture of 0.5 kg at −0.76 m/s
+//! let exact = solve_continuous(&paper).unwrap().outcome;
+//! assert!((exact.tip_rate - -0.361904762).abs() < 1e-9); // Eq. (26)
+//! let fe = solve_fe(&paper, 5).unwrap().outcome;
+//! assert!((fe.tip_rate - -0.356824511).abs() < 1e-9); // Table 1, 5 elements
+//! ```
 #![deny(clippy::float_cmp)]
+#![warn(missing_docs)]
 
 pub mod beam;
 pub mod impulse;
@@ -8,3 +47,8 @@ pub mod model;
 pub mod modes;
 pub mod reference;
 pub mod scenario;
+
+/// The README's Rust snippets, compiled as doctests.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -84,12 +84,22 @@ pub fn stiffness(flexural_rigidity: f64, h: f64) -> Mat4 {
     ]
 }
 
+/// The Gauss rule that integrates (polynomial of `degree`) × (cubic) × (cubic) exactly.
+pub fn rule_for(degree: usize) -> Vec<(f64, f64)> {
+    gauss_legendre_unit((degree + 7).div_ceil(2))
+}
+
 /// Geometric stiffness ∫ P(x) N'N'ᵀ dx of an axial force P (N) given as a polynomial
-/// in the global coordinate x, on the element [x_a, x_a + h]. Exact Gauss quadrature.
-pub fn geometric_stiffness(axial_force: &Polynomial, x_a: f64, h: f64) -> Mat4 {
-    let m = (axial_force.degree() + 4).div_ceil(2) + 1;
+/// in the global coordinate x, on the element [x_a, x_a + h], with a Gauss `rule`
+/// from [`rule_for`]`(P.degree())` (exact).
+pub fn geometric_stiffness(
+    axial_force: &Polynomial,
+    x_a: f64,
+    h: f64,
+    rule: &[(f64, f64)],
+) -> Mat4 {
     let mut k = [[0.0; 4]; 4];
-    for (s, w) in gauss_legendre_unit(m) {
+    for &(s, w) in rule {
         let p = axial_force.eval(x_a + s * h) * w * h;
         let d = shape_dx(h, s);
         for i in 0..4 {
@@ -102,11 +112,11 @@ pub fn geometric_stiffness(axial_force: &Polynomial, x_a: f64, h: f64) -> Mat4 {
 }
 
 /// Consistent load vector ∫ f(x) N dx of a distributed load f (a polynomial in the
-/// global x) on the element [x_a, x_a + h]. Exact Gauss quadrature.
-pub fn consistent_load(f: &Polynomial, x_a: f64, h: f64) -> [f64; 4] {
-    let m = (f.degree() + 4).div_ceil(2) + 1;
+/// global x) on the element [x_a, x_a + h], with a Gauss `rule` from
+/// [`rule_for`]`(f.degree())` (exact).
+pub fn consistent_load(f: &Polynomial, x_a: f64, h: f64, rule: &[(f64, f64)]) -> [f64; 4] {
     let mut v = [0.0; 4];
-    for (s, w) in gauss_legendre_unit(m) {
+    for &(s, w) in rule {
         let fx = f.eval(x_a + s * h) * w * h;
         let n = shape(h, s);
         for i in 0..4 {
@@ -184,12 +194,12 @@ mod tests {
     fn geometric_stiffness_of_unit_force_and_load_vector_of_constant() {
         // P = 1: ∫N'N'ᵀ = 1/(30h)[36, 3h, −36, 3h; 3h, 4h², −3h, −h²; ...].
         let h = 0.3;
-        let kg = geometric_stiffness(&Polynomial::new(vec![1.0]), 0.1, h);
+        let kg = geometric_stiffness(&Polynomial::new(vec![1.0]), 0.1, h, &rule_for(0));
         assert!((kg[0][0] - 36.0 / (30.0 * h)).abs() < 1e-13);
         assert!((kg[1][1] - 4.0 * h / 30.0).abs() < 1e-14);
         assert!((kg[1][3] + h / 30.0).abs() < 1e-14);
         // f = 1: ∫N = (h/2, h²/12, h/2, −h²/12).
-        let f = consistent_load(&Polynomial::new(vec![1.0]), 0.1, h);
+        let f = consistent_load(&Polynomial::new(vec![1.0]), 0.1, h, &rule_for(0));
         let e = [h / 2.0, h * h / 12.0, h / 2.0, -h * h / 12.0];
         for i in 0..4 {
             assert!((f[i] - e[i]).abs() < 1e-15);

@@ -120,7 +120,8 @@ impl Mesh {
     /// Geometric stiffness K_G = ∫P N'N'ᵀ of an axial force P(x), N.
     pub fn geometric_stiffness_matrix(&self, axial_force: &Polynomial) -> SymBand {
         let h = self.h();
-        self.assemble(|e| element::geometric_stiffness(axial_force, self.node_x(e), h))
+        let rule = element::rule_for(axial_force.degree());
+        self.assemble(|e| element::geometric_stiffness(axial_force, self.node_x(e), h, &rule))
     }
 
     /// Consistent nodal vector ∫ f N dx of a distributed quantity f(x).
@@ -130,8 +131,9 @@ impl Mesh {
             return v;
         }
         let h = self.h();
+        let rule = element::rule_for(f.degree());
         for e in 0..self.elements {
-            let fe = element::consistent_load(f, self.node_x(e), h);
+            let fe = element::consistent_load(f, self.node_x(e), h, &rule);
             for (i, d) in Self::element_dofs(e).iter().enumerate() {
                 if let Some(g) = d {
                     v[*g] += fe[i];

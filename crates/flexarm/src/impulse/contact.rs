@@ -42,7 +42,7 @@ pub(crate) fn solve(input: &ContactInput) -> Result<ContactOutput, ImpulseError>
     let w = input.mobility;
     let constrained: Vec<usize> = (0..2).filter(|&c| input.targets[c].is_some()).collect();
     match input.object {
-        ObjectInertia::Mass(m) if m == 0.0 => {
+        ObjectInertia::Mass(0.0) => {
             let mut lambda = [0.0; 2];
             for c in 0..2 {
                 if input.targets[c].is_some() {

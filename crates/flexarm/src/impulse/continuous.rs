@@ -21,14 +21,17 @@
 //!
 //!   u⁺ = [m_e u⁻ + m_ob v_n⁻ + I_tip + I_n − m_ob r_n] / (m_e + m_ob),  q̇6⁺ = u⁺ − l q̇1⁺.  (24)
 //!
-//! **The printed Eq. (24) has sign errors.** Expanding ours for the capture: the
-//! coefficient of (q̇3⁻ + I_q3/m_ob) is +[m_ob cos q1/(m_e + m_ob) + m_ob q6 l sin q1/D′]
-//! (printed: −[m_ob cos q1/(m_e+m_ob) − m_ob q6 l sin q1/D′]), and the last two terms are
-//! +l² I_q6/D′ and −l (I_q1 − ∫x I_w)/D′ (printed with the opposite signs), D′ = D + m_ob q6².
-//! The printed form contradicts the paper's own special case Eq. (26), q̇6⁺ = m_ob q̇3⁻/(m_e + m_ob),
-//! which ours reproduces. Checked three ways in tests: the closed form below, a direct
-//! dense solve of the Jourdain equations (`tests/impulse_reference.rs`), and the limit of
-//! the finite-element solution as elements grow.
+//! **The printed Eq. (24) has three sign errors.** Expanding ours for the capture
+//! (D′ = D + m_ob q6², the paper's generalized I_q6 = I_tip and I_q1 − ∫x I_w = J + l I_tip):
+//! the coefficient of (q̇3⁻ + I_q3/m_ob) is +m_ob cos q1/(m_e + m_ob) + m_ob q6 l sin q1/D′
+//! (printed with −m_ob cos q1/(m_e + m_ob)), that of I_q6 is 1/(m_e + m_ob) + l²/D′ (printed
+//! − l²/D′), and that of (I_q1 − ∫x I_w) is −l/D′ (printed +l/D′). The printed form
+//! contradicts the paper's own special case Eq. (26), q̇6⁺ = m_ob q̇3⁻/(m_e + m_ob), which
+//! ours reproduces. Checked three ways in tests: this closed form, a direct dense solve
+//! of the impulse–momentum equations in the inertial frame with the paper's constraint
+//! forms (`tests/impulse_reference.rs`, which also evaluates Eq. 23 as printed and Eq. 24
+//! printed and corrected), and the limit of the finite-element solution as elements grow
+//! (`tests/fe_convergence.rs`).
 //!
 //! Interior, Eq. (25): ẇ⁺(x) = ẇ⁻(x) + I_w(x)/ρA − x (q̇1⁺ − q̇1⁻): the velocity field
 //! jumps away from the tip too whenever q̇1 jumps (the paper's "non-trivial

@@ -19,9 +19,13 @@
 //!   M = M_b + D e₀e₀ᵀ + m_e e_tip e_tipᵀ,   D = J_r + dᵀM_b d + m_e q6²  (Eq. 15's extra hub terms),
 //!
 //! which is the same matrix as the paper's up to a congruence, so the solution is
-//! identical in exact arithmetic. A banded Cholesky factorization (O(N)) and two
-//! rounds of iterative refinement with a compensated residual give every component
-//! to a few eps·‖U‖, so even the exponentially small q̇1⁺ keeps its leading digits.
+//! identical in exact arithmetic. A banded Cholesky factorization and solve (O(N))
+//! then gives even the exponentially small q̇1⁺ to full precision: measured against
+//! the exact rational FE solution, the relative error of q̇1⁺ is ≤ 1.2e-14 for
+//! N = 5…40 without iterative refinement (`tests/table1.rs`), whereas a dense
+//! double-precision solve in the paper's coordinates gives −1.10552e-9 at N = 15
+//! (3.6e-4 relative error) and −1.016e-12 at N = 20 (11 %). [`SymBand`]'s
+//! compensated-residual refinement is available but not needed here.
 //!
 //! The tip velocity in (t, n) is G U with G = [−q6 e₀ᵀ; e_tipᵀ], the arm's tip
 //! mobility is W = G M⁻¹ Gᵀ (two banded solves), and the contact problem is solved
@@ -31,9 +35,6 @@ use super::contact::{self, ContactInput};
 use super::{ImpulseError, ImpulseProblem, Outcome, contact_targets, with_detachment};
 use crate::beam::{Mesh, SymBand};
 use crate::model::{ObjectInertia, Polynomial, to_inertial, to_rotating};
-
-/// Rounds of iterative refinement for the banded solves.
-const REFINEMENT_STEPS: usize = 2;
 
 /// The FE solution.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,9 +97,9 @@ impl FrozenArm {
         })
     }
 
-    /// M⁻¹ b, refined.
+    /// M⁻¹ b.
     pub fn solve(&self, b: &[f64]) -> Vec<f64> {
-        self.factor.solve_refined(&self.mass, b, REFINEMENT_STEPS)
+        self.factor.solve(b)
     }
 
     /// Kinetic energy ½ Uᵀ M U of the arm, J.
@@ -144,8 +145,12 @@ fn solve_without_detachment(
     let mut f = mesh.load_vector(&imp.distributed);
     f[0] += imp.joint;
     f[tip] += imp.tip;
-    let du_imp = frozen.solve(&f);
-    let u_star: Vec<f64> = u_m.iter().zip(&du_imp).map(|(a, b)| a + b).collect();
+    let u_star: Vec<f64> = if f.iter().all(|v| *v == 0.0) {
+        u_m.clone()
+    } else {
+        let du = frozen.solve(&f);
+        u_m.iter().zip(&du).map(|(a, b)| a + b).collect()
+    };
 
     // Tip mobility W = G M⁻¹ Gᵀ from y0 = M⁻¹e₀ and yt = M⁻¹e_tip.
     let mut e0 = vec![0.0; n];

@@ -1,6 +1,6 @@
-//! Scenario files (TOML, SI units): the raw file is read into a checked
-//! [`Section`](reader) tree, every key is validated once here (type, range, unit),
-//! and the result is the validated [`Scenario`] the rest of the crate trusts.
+//! Scenario files (TOML, SI units): the raw file is parsed into a TOML table, read
+//! through a checked section reader, every key is validated once here (type, range,
+//! unit), and the result is the validated [`Scenario`] the rest of the crate trusts.
 //!
 //! The built-in default is the paper's experiment, `scenarios/paper-capture.toml`
 //! (embedded in the library). Keys and ranges:
@@ -302,7 +302,9 @@ fn read_event(s: &Section) -> Result<Event, ScenarioError> {
                     Some(Detachment::Friction { coefficient })
                 }
                 (None, None) => {
-                    return Err(d.error("impulse", "missing: give impulse (N s) or static_friction"));
+                    return Err(
+                        d.error("impulse", "missing: give impulse (N s) or static_friction")
+                    );
                 }
             }
         }
