@@ -41,6 +41,8 @@
 #![warn(missing_docs)]
 
 pub mod beam;
+pub mod dynamics;
+pub mod friction;
 pub mod impulse;
 pub mod integrate;
 pub mod model;

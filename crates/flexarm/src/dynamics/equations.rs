@@ -1,0 +1,571 @@
+//! The discretized equations of motion (Lagrange's equations of the FE model) and
+//! their O(N) evaluation.
+//!
+//! Coordinates: q = (q1, d) with d the nodal elastic coordinates of the clamped link
+//! (layout of [`Mesh`]: index 0 holds q1, 1..2N hold w, w' of nodes 1..N), and
+//! velocities v = (q̇1, ḋ). With M_w = M_b|elastic + m_tip e_tip e_tipᵀ (the elastic mass
+//! including the tip), c = ρA∫xN + m_tip l e_tip, J0 = J_r + J_l + m_tip l², the kinetic
+//! energy of each model is
+//!
+//! * `linear`:    T = ½ J0 q̇1² + q̇1 cᵀḋ + ½ ḋᵀM_w ḋ (the undeformed arm's mass matrix);
+//! * `paper`:     T = linear + ½ q̇1² dᵀM_w d (Eq. 15: the ρA∫w² and m_e q6² hub terms);
+//! * `stiffened`: T = paper − ½ q̇1² dᵀK_G d, with K_G = ∫P̂ N'N'ᵀ, P̂ = ρA(l² − x²)/2 + m_tip l.
+//!
+//! The last term is the foreshortening of the inextensible link: a point at arc length s
+//! moves inward by u(s) = −½∫₀ˢw'², which adds ρA q̇1² s u(s) to |ṙ|² at second order;
+//! integrating by parts, ½∫ρA q̇1² 2 s u ds + m_tip q̇1² l u(l) = −½ q̇1² ∫P̂ w'² dx. Writing
+//! T = ½(J0 + dᵀA d) q̇1² + q̇1 cᵀḋ + ½ ḋᵀM_w ḋ with A = 0, M_w or M_w − K_G, and the
+//! strain energy V = ½ dᵀK d, Lagrange's equations are
+//!
+//!   (J0 + dᵀA d) q̈1 + cᵀd̈ = τ − 2 q̇1 dᵀA ḋ                    (hub)
+//!   c q̈1 + M_w d̈ = −K d − C ḋ + q̇1² A d                        (link)
+//!
+//! with τ the hub torque (friction, control) and C = α M_w + β K Rayleigh damping. Only
+//! the hub entry of the mass matrix depends on the configuration.
+//!
+//! # O(N) solution
+//! In absolute transverse coordinates U = v + q̇1 (r − e₀) (see [`Mesh`]) the constant part
+//! of the mass matrix is banded: M₀ = M_b + J_r e₀e₀ᵀ + m_tip e_tip e_tipᵀ, and the full
+//! one is M₀ + δ e₀e₀ᵀ, δ = dᵀA d (the congruence T⁻ᵀ(·)T⁻¹ maps e₀ to e₀). Generalized
+//! forces transform as F = T⁻ᵀQ: F_e = Q_e, F₀ = Q₀ − rᵀQ_e. With M₀ factorized once and
+//! z = M₀⁻¹e₀ stored, Sherman–Morrison gives the accelerations a = M⁻¹F in one banded
+//! solve per right-hand side:  a = M₀⁻¹F − δ (M₀⁻¹F)₀/(1 + δ z₀) · z. Back in the paper's
+//! coordinates q̈1 = a₀ and d̈ = a_e − r_e a₀. A prescribed hub acceleration (a stuck
+//! joint, a driven hub) adds an unknown torque τ* e₀: τ* = (α − (M⁻¹F)₀)/(M⁻¹e₀)₀.
+//!
+//! Checked in tests against a dense solve of the equations in the paper's coordinates,
+//! against finite differences of the Lagrangian, and by the conservation laws.
+
+use crate::beam::{BandCholesky, BandedError, Mesh, SymBand};
+use crate::model::{Arm, Polynomial};
+use serde::{Deserialize, Serialize};
+
+/// Which kinetic energy the equations of motion use (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Model {
+    /// Constant mass matrix of the undeformed arm (the default).
+    #[default]
+    Linear,
+    /// The paper's Eq. (15) as printed.
+    Paper,
+    /// Eq. (15) plus the second-order foreshortening terms (geometric stiffening).
+    Stiffened,
+}
+
+/// Rayleigh damping C = α M_w + β K on the elastic coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Damping {
+    /// Mass coefficient α, 1/s.
+    pub mass_coefficient: f64,
+    /// Stiffness coefficient β, s.
+    pub stiffness_coefficient: f64,
+}
+
+/// What the hub equation prescribes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Hub {
+    /// A known hub torque τ, N m (the joint is free to turn).
+    Torque(f64),
+    /// A known hub acceleration q̈1, rad/s² (stuck joint: 0; driven hub): the torque follows.
+    Acceleration(f64),
+}
+
+/// Accelerations and the hub torque at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HubResult {
+    /// Hub torque acting, N m (given, or the one needed for the prescribed acceleration).
+    pub torque: f64,
+    /// Joint acceleration q̈1, rad/s².
+    pub joint_acceleration: f64,
+}
+
+/// The assembled FE equations of motion of the arm.
+#[derive(Debug, Clone)]
+pub struct ArmEquations {
+    mesh: Mesh,
+    model: Model,
+    hub_inertia: f64,
+    tip_mass: f64,
+    flexural_rigidity: f64,
+    link_mass: SymBand,
+    stiffness: SymBand,
+    geometric: Option<SymBand>,
+    base: SymBand,
+    factor: BandCholesky,
+    z: Vec<f64>,
+    rigid: Vec<f64>,
+    damping: Option<Damping>,
+    work: Work,
+}
+
+#[derive(Debug, Clone)]
+struct Work {
+    d: Vec<f64>,
+    dd: Vec<f64>,
+    t1: Vec<f64>,
+    t2: Vec<f64>,
+    ad: Vec<f64>,
+    f: Vec<f64>,
+}
+
+impl ArmEquations {
+    /// Assembles the equations for `elements` elements, with `tip_mass` kg at the tip
+    /// (the end effector, plus a captured object).
+    pub fn new(
+        arm: &Arm,
+        tip_mass: f64,
+        elements: usize,
+        model: Model,
+        damping: Option<Damping>,
+    ) -> Result<Self, BandedError> {
+        let mesh = Mesh::new(arm.length, elements.max(1));
+        let n = mesh.dofs();
+        let link_mass = mesh.mass_matrix(arm.linear_density);
+        let stiffness = mesh.stiffness_matrix(arm.flexural_rigidity());
+        let geometric = (model == Model::Stiffened).then(|| {
+            let l = arm.length;
+            let rho = arm.linear_density;
+            // P̂(x) = ρA(l² − x²)/2 + m_tip l, the centrifugal axial force per unit q̇1².
+            mesh.geometric_stiffness_matrix(&Polynomial::new(vec![
+                rho * l * l / 2.0 + tip_mass * l,
+                0.0,
+                -rho / 2.0,
+            ]))
+        });
+        let mut base = link_mass.clone();
+        base.add(0, 0, arm.hub_inertia);
+        base.add(mesh.tip(), mesh.tip(), tip_mass);
+        let factor = base.cholesky()?;
+        let mut z = vec![0.0; n];
+        z[0] = 1.0;
+        factor.solve_in_place(&mut z);
+        let zero = vec![0.0; n];
+        Ok(Self {
+            rigid: mesh.rigid_rotation(),
+            mesh,
+            model,
+            hub_inertia: arm.hub_inertia,
+            tip_mass,
+            flexural_rigidity: arm.flexural_rigidity(),
+            link_mass,
+            stiffness,
+            geometric,
+            base,
+            factor,
+            z,
+            damping,
+            work: Work {
+                d: zero.clone(),
+                dd: zero.clone(),
+                t1: zero.clone(),
+                t2: zero.clone(),
+                ad: zero.clone(),
+                f: zero,
+            },
+        })
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+
+    /// Number of coordinates n = 2N + 1 (the state has 2n entries).
+    pub fn dofs(&self) -> usize {
+        self.mesh.dofs()
+    }
+
+    /// The model.
+    pub fn model(&self) -> Model {
+        self.model
+    }
+
+    /// Tip mass m_tip, kg.
+    pub fn tip_mass(&self) -> f64 {
+        self.tip_mass
+    }
+
+    /// Hub inertia J_r, kg m².
+    pub fn hub_inertia(&self) -> f64 {
+        self.hub_inertia
+    }
+
+    /// Flexural rigidity EI, N m².
+    pub fn flexural_rigidity(&self) -> f64 {
+        self.flexural_rigidity
+    }
+
+    /// The constant banded mass matrix M₀ in absolute coordinates.
+    pub fn base_mass(&self) -> &SymBand {
+        &self.base
+    }
+
+    /// The banded stiffness matrix K (absolute coordinates; K annihilates the rigid rotation).
+    pub fn stiffness(&self) -> &SymBand {
+        &self.stiffness
+    }
+
+    /// The link's consistent mass M_b.
+    pub fn link_mass(&self) -> &SymBand {
+        &self.link_mass
+    }
+
+    /// The geometric stiffness per unit q̇1² (stiffened model only).
+    pub fn geometric(&self) -> Option<&SymBand> {
+        self.geometric.as_ref()
+    }
+
+    /// Accelerations for state (q, v) (relative coordinates, length n each) and the hub
+    /// condition; writes q̈ = (q̈1, d̈) into `acc`.
+    pub fn accelerations(&mut self, q: &[f64], v: &[f64], hub: Hub, acc: &mut [f64]) -> HubResult {
+        let n = self.dofs();
+        let tip = self.mesh.tip();
+        let w = &mut self.work;
+        w.d.copy_from_slice(q);
+        w.d[0] = 0.0;
+        w.dd.copy_from_slice(v);
+        w.dd[0] = 0.0;
+        let q1dot = v[0];
+        let delta = a_times(self.model, &self.link_mass, self.geometric.as_ref(), self.tip_mass, tip, &w.d, &mut w.t1, &mut w.ad);
+
+        // Elastic generalized forces Q_e = −K d − C ḋ + q̇1² A d (entries 1..n).
+        self.stiffness.mul_vec(&w.d, &mut w.t1);
+        for i in 0..n {
+            w.f[i] = -w.t1[i] + q1dot * q1dot * w.ad[i];
+        }
+        if let Some(c) = self.damping {
+            if c.mass_coefficient != 0.0 {
+                self.link_mass.mul_vec(&w.dd, &mut w.t2);
+                w.t2[tip] += self.tip_mass * w.dd[tip];
+                for i in 0..n {
+                    w.f[i] -= c.mass_coefficient * w.t2[i];
+                }
+            }
+            if c.stiffness_coefficient != 0.0 {
+                self.stiffness.mul_vec(&w.dd, &mut w.t2);
+                for i in 0..n {
+                    w.f[i] -= c.stiffness_coefficient * w.t2[i];
+                }
+            }
+        }
+        // Hub generalized force Q₀ = τ − 2 q̇1 dᵀA ḋ, then F₀ = Q₀ − rᵀQ_e.
+        let gyro = -2.0 * q1dot * w.ad.iter().zip(&w.dd).map(|(a, b)| a * b).sum::<f64>();
+        let r_dot_qe: f64 = (1..n).map(|i| self.rigid[i] * w.f[i]).sum();
+        let given = match hub {
+            Hub::Torque(t) => t,
+            Hub::Acceleration(_) => 0.0,
+        };
+        w.f[0] = given + gyro - r_dot_qe;
+
+        // a = M⁻¹F by Sherman–Morrison on M₀ + δ e₀e₀ᵀ.
+        acc.copy_from_slice(&w.f);
+        self.factor.solve_in_place(acc);
+        let z0 = self.z[0];
+        let scale = delta * acc[0] / (1.0 + delta * z0);
+        for i in 0..n {
+            acc[i] -= scale * self.z[i];
+        }
+        let result = match hub {
+            Hub::Torque(t) => HubResult {
+                torque: t,
+                joint_acceleration: acc[0],
+            },
+            Hub::Acceleration(alpha) => {
+                // M⁻¹e₀ = z/(1 + δ z₀); add τ* M⁻¹e₀ so that a₀ = α.
+                let m_inv_e0 = z0 / (1.0 + delta * z0);
+                let tau = (alpha - acc[0]) / m_inv_e0;
+                let s = tau / (1.0 + delta * z0);
+                for i in 0..n {
+                    acc[i] += s * self.z[i];
+                }
+                acc[0] = alpha;
+                HubResult {
+                    torque: tau,
+                    joint_acceleration: alpha,
+                }
+            }
+        };
+        // Back to the paper's coordinates: d̈ = a_e − r_e q̈1.
+        let a0 = acc[0];
+        for i in 1..n {
+            acc[i] -= self.rigid[i] * a0;
+        }
+        result
+    }
+
+    /// The hub-configuration term δ = dᵀA d, kg m².
+    pub fn hub_extra(&mut self, q: &[f64]) -> f64 {
+        let w = &mut self.work;
+        w.d.copy_from_slice(q);
+        w.d[0] = 0.0;
+        a_times(self.model, &self.link_mass, self.geometric.as_ref(), self.tip_mass, self.mesh.tip(), &w.d, &mut w.t1, &mut w.ad)
+    }
+
+    /// Absolute velocities U = v + q̇1 (r − e₀).
+    pub fn absolute_velocities(&self, v: &[f64]) -> Vec<f64> {
+        self.mesh.relative_to_absolute(v)
+    }
+
+    /// Kinetic energy ½ vᵀM(q)v, J.
+    pub fn kinetic_energy(&mut self, q: &[f64], v: &[f64]) -> f64 {
+        let u = self.absolute_velocities(v);
+        let delta = self.hub_extra(q);
+        0.5 * (self.base.bilinear(&u, &u) + delta * u[0] * u[0])
+    }
+
+    /// Strain energy ½ dᵀK d, J.
+    pub fn strain_energy(&self, q: &[f64]) -> f64 {
+        let mut d = q.to_vec();
+        d[0] = 0.0;
+        0.5 * self.stiffness.bilinear(&d, &d)
+    }
+
+    /// Generalized momentum conjugate to q1, p1 = ∂T/∂q̇1, kg m²/s: the angular momentum
+    /// of the arm about the joint in the chosen model (exact for `paper`).
+    pub fn angular_momentum(&mut self, q: &[f64], v: &[f64]) -> f64 {
+        let u = self.absolute_velocities(v);
+        let delta = self.hub_extra(q);
+        self.base.bilinear(&self.rigid, &u) + delta * u[0]
+    }
+
+    /// Impulsive hub reset: applies the joint torque impulse that brings q̇1 to `target`
+    /// (the arm's other velocities respond through the mass matrix, as in an impulsive
+    /// event). Returns the impulse, N m s.
+    pub fn hub_velocity_reset(&mut self, q: &[f64], v: &mut [f64], target: f64) -> f64 {
+        let delta = self.hub_extra(q);
+        let z0 = self.z[0];
+        let m_inv_e0_0 = z0 / (1.0 + delta * z0);
+        let impulse = (target - v[0]) / m_inv_e0_0;
+        // ΔU = impulse · z/(1 + δ z₀); back to relative coordinates.
+        let s = impulse / (1.0 + delta * z0);
+        let mut du: Vec<f64> = self.z.iter().map(|zi| s * zi).collect();
+        du[0] = target - v[0];
+        let dv = self.mesh.absolute_to_relative(&du);
+        for i in 0..v.len() {
+            v[i] += dv[i];
+        }
+        v[0] = target;
+        impulse
+    }
+
+    /// Tip deflection q6 from q, m.
+    pub fn tip_deflection(&self, q: &[f64]) -> f64 {
+        q[self.mesh.tip()]
+    }
+}
+
+/// A d for the model (into `out`, elastic entries; entry 0 zero) and δ = dᵀA d, for `d`
+/// with entry 0 zero; `t` is scratch.
+#[allow(clippy::too_many_arguments)]
+fn a_times(
+    model: Model,
+    link_mass: &SymBand,
+    geometric: Option<&SymBand>,
+    tip_mass: f64,
+    tip: usize,
+    d: &[f64],
+    t: &mut [f64],
+    out: &mut [f64],
+) -> f64 {
+    match model {
+        Model::Linear => {
+            out.fill(0.0);
+            0.0
+        }
+        Model::Paper | Model::Stiffened => {
+            link_mass.mul_vec(d, out);
+            out[tip] += tip_mass * d[tip];
+            if let Some(kg) = geometric {
+                kg.mul_vec(d, t);
+                for i in 1..out.len() {
+                    out[i] -= t[i];
+                }
+            }
+            out[0] = 0.0;
+            d.iter().zip(out.iter()).map(|(a, b)| a * b).sum()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn arm() -> Arm {
+        Arm::paper()
+    }
+
+    /// Dense M(q) and generalized forces in the paper's coordinates, independent of the
+    /// banded/absolute machinery: M = Tᵀ M_abs T with T the relative→absolute map.
+    fn dense_reference(eq: &mut ArmEquations, q: &[f64], v: &[f64], tau: f64) -> Vec<f64> {
+        let n = eq.dofs();
+        let mesh = *eq.mesh();
+        let cols: Vec<Vec<f64>> = (0..n)
+            .map(|j| {
+                let mut e = vec![0.0; n];
+                e[j] = 1.0;
+                mesh.relative_to_absolute(&e)
+            })
+            .collect();
+        let delta = eq.hub_extra(q);
+        let mut m = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            for j in 0..n {
+                m[i][j] = eq.base_mass().bilinear(&cols[i], &cols[j]);
+            }
+        }
+        m[0][0] += delta;
+        // Q by finite differences of the Lagrangian L = T − V (relative coordinates):
+        // Q_i = ∂L/∂q_i − (d/dt ∂L/∂v_i − Σ_j M_ij a_j) = ∂L/∂q_i − Σ_k ∂²L/∂v_i∂q_k v_k.
+        let lag = |eq: &mut ArmEquations, q: &[f64], v: &[f64]| eq.kinetic_energy(q, v) - eq.strain_energy(q);
+        let hstep = 1e-6;
+        let mut rhs = vec![0.0; n];
+        for i in 0..n {
+            let mut qp = q.to_vec();
+            let mut qm = q.to_vec();
+            qp[i] += hstep;
+            qm[i] -= hstep;
+            let dl_dq = (lag(eq, &qp, v) - lag(eq, &qm, v)) / (2.0 * hstep);
+            // Σ_k ∂/∂q_k (∂L/∂v_i) v_k = directional derivative of p_i along v.
+            let p = |eq: &mut ArmEquations, q: &[f64]| {
+                let mut vp = v.to_vec();
+                let mut vm = v.to_vec();
+                vp[i] += hstep;
+                vm[i] -= hstep;
+                (lag(eq, q, &vp) - lag(eq, q, &vm)) / (2.0 * hstep)
+            };
+            let eps = 1e-6;
+            let qa: Vec<f64> = q.iter().zip(v).map(|(a, b)| a + eps * b).collect();
+            let qb: Vec<f64> = q.iter().zip(v).map(|(a, b)| a - eps * b).collect();
+            let dp = (p(eq, &qa) - p(eq, &qb)) / (2.0 * eps);
+            rhs[i] = dl_dq - dp + if i == 0 { tau } else { 0.0 };
+        }
+        // Dense Gaussian elimination.
+        let mut a: Vec<Vec<f64>> = m.iter().zip(&rhs).map(|(r, b)| { let mut r = r.clone(); r.push(*b); r }).collect();
+        for k in 0..n {
+            let p = (k..n).max_by(|&x, &y| a[x][k].abs().total_cmp(&a[y][k].abs())).unwrap();
+            a.swap(k, p);
+            for i in k + 1..n {
+                let f = a[i][k] / a[k][k];
+                for j in k..=n {
+                    a[i][j] -= f * a[k][j];
+                }
+            }
+        }
+        let mut x = vec![0.0; n];
+        for i in (0..n).rev() {
+            let s: f64 = (i + 1..n).map(|j| a[i][j] * x[j]).sum();
+            x[i] = (a[i][n] - s) / a[i][i];
+        }
+        x
+    }
+
+    fn state(n: usize) -> (Vec<f64>, Vec<f64>) {
+        let q: Vec<f64> = (0..n).map(|i| if i == 0 { 0.3 } else { 0.01 * ((i as f64) * 0.7).sin() }).collect();
+        let v: Vec<f64> = (0..n).map(|i| if i == 0 { 1.5 } else { 0.2 * ((i as f64) * 1.3).cos() }).collect();
+        (q, v)
+    }
+
+    #[test]
+    fn accelerations_match_a_dense_solve_of_lagranges_equations() {
+        for model in [Model::Linear, Model::Paper, Model::Stiffened] {
+            let mut eq = ArmEquations::new(&arm(), 1.05, 4, model, None).unwrap();
+            let (q, v) = state(eq.dofs());
+            let mut acc = vec![0.0; eq.dofs()];
+            eq.accelerations(&q, &v, Hub::Torque(0.07), &mut acc);
+            let reference = dense_reference(&mut eq, &q, &v, 0.07);
+            let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for i in 0..acc.len() {
+                assert!((acc[i] - reference[i]).abs() < 2e-5 * scale, "{model:?} {i}: {} vs {}", acc[i], reference[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn kinetic_energy_is_eq_15_plus_foreshortening_by_quadrature() {
+        // Independent of the matrices: integrate the point velocities of Eq. (2) over the
+        // Hermite interpolant with a fine midpoint rule.
+        let a = arm();
+        let (m_tip, l, rho) = (1.05, a.length, a.linear_density);
+        for model in [Model::Linear, Model::Paper, Model::Stiffened] {
+            let mut eq = ArmEquations::new(&a, m_tip, 5, model, None).unwrap();
+            let (q, v) = state(eq.dofs());
+            let mesh = *eq.mesh();
+            let mut d = q.clone();
+            d[0] = 0.0;
+            let mut dv = v.clone();
+            dv[0] = 0.0;
+            let (q1dot, k) = (v[0], 20_000);
+            let mut t = 0.5 * a.hub_inertia * q1dot * q1dot;
+            for i in 0..k {
+                let x = (i as f64 + 0.5) * l / k as f64;
+                let (w, wp) = mesh.eval_field(&d, x);
+                let (wd, _) = mesh.eval_field(&dv, x);
+                let mut e = (x * q1dot + wd).powi(2);
+                if model != Model::Linear {
+                    e += (q1dot * w).powi(2);
+                }
+                if model == Model::Stiffened {
+                    e -= q1dot * q1dot * (l * l - x * x) / 2.0 * wp * wp;
+                }
+                t += 0.5 * rho * e * l / k as f64;
+            }
+            let (q6, q6dot) = (q[mesh.tip()], v[mesh.tip()]);
+            let mut tip = (l * q1dot + q6dot).powi(2);
+            if model != Model::Linear {
+                tip += (q1dot * q6).powi(2);
+            }
+            t += 0.5 * m_tip * tip;
+            if model == Model::Stiffened {
+                // m_tip l q̇1² u(l), u(l) = −½∫w'²
+                let int_wp2: f64 = (0..k)
+                    .map(|i| mesh.eval_field(&d, (i as f64 + 0.5) * l / k as f64).1.powi(2) * l / k as f64)
+                    .sum();
+                t -= 0.5 * q1dot * q1dot * m_tip * l * int_wp2;
+            }
+            let ours = eq.kinetic_energy(&q, &v);
+            assert!((ours - t).abs() < 1e-8 * t, "{model:?}: {ours} vs {t}");
+        }
+    }
+
+    #[test]
+    fn prescribed_acceleration_returns_the_torque_that_produces_it() {
+        let mut eq = ArmEquations::new(&arm(), 1.05, 6, Model::Stiffened, Some(Damping { mass_coefficient: 0.2, stiffness_coefficient: 1e-4 })).unwrap();
+        let (q, v) = state(eq.dofs());
+        let mut acc = vec![0.0; eq.dofs()];
+        let r = eq.accelerations(&q, &v, Hub::Acceleration(0.4), &mut acc);
+        assert!((acc[0] - 0.4).abs() < 1e-15);
+        let mut acc2 = vec![0.0; eq.dofs()];
+        let r2 = eq.accelerations(&q, &v, Hub::Torque(r.torque), &mut acc2);
+        assert!((r2.joint_acceleration - 0.4).abs() < 1e-10);
+        for i in 0..acc.len() {
+            assert!((acc[i] - acc2[i]).abs() < 1e-9 * (1.0 + acc[i].abs()));
+        }
+    }
+
+    #[test]
+    fn hub_reset_is_an_impulse_that_conserves_elastic_momenta() {
+        // A joint impulse changes only the hub's momentum: the generalized momenta
+        // conjugate to the elastic coordinates, M_rel v restricted to d, are unchanged.
+        let mut eq = ArmEquations::new(&arm(), 0.55, 5, Model::Paper, None).unwrap();
+        let (q, v0) = state(eq.dofs());
+        let mut v = v0.clone();
+        let impulse = eq.hub_velocity_reset(&q, &mut v, 0.0);
+        assert!(v[0].abs() < 1e-300);
+        let h0 = eq.angular_momentum(&q, &v0);
+        let h1 = eq.angular_momentum(&q, &v);
+        assert!((h1 - h0 - impulse).abs() < 1e-12 * (1.0 + h0.abs()));
+        // elastic momenta: finite differences of T in ḋ_i
+        for i in 1..eq.dofs() {
+            let p = |eq: &mut ArmEquations, v: &[f64]| {
+                let mut a = v.to_vec();
+                let mut b = v.to_vec();
+                a[i] += 1e-6;
+                b[i] -= 1e-6;
+                (eq.kinetic_energy(&q, &a) - eq.kinetic_energy(&q, &b)) / 2e-6
+            };
+            assert!((p(&mut eq, &v) - p(&mut eq, &v0)).abs() < 1e-8);
+        }
+    }
+}
