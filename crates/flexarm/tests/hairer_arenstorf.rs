@@ -88,7 +88,10 @@ fn run(r: &Reference) -> (flexarm::integrate::Stats, f64) {
 fn arenstorf_statistics_match_hairers_fortran() {
     for r in &REFERENCES {
         let (stats, error) = run(r);
-        eprintln!("{:?} tol {:e}: {stats:?}, error {error:.4e}", r.method, r.tol);
+        eprintln!(
+            "{:?} tol {:e}: {stats:?}, error {error:.4e}",
+            r.method, r.tol
+        );
     }
     for r in &REFERENCES {
         let (stats, error) = run(r);

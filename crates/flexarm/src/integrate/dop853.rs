@@ -15,6 +15,12 @@
 //! 1, 6..12); k13 = f(t + h, y_new) is the next k1. The dense output needs three more
 //! stages 14..16 (rows a14, a15, a16, which also use k13).
 
+// The 30 digits of the Fortran PARAMETER statements are kept on purpose: the unit tests
+// read them as exact rationals.
+#![allow(clippy::excessive_precision)]
+// The kernels index several arrays with one i, as the Fortran loops do.
+#![allow(clippy::needless_range_loop)]
+
 use super::OdeSystem;
 use super::stepper::Work;
 

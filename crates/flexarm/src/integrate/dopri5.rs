@@ -12,6 +12,9 @@
 //! k_s = f(t + c_s h, y + h Σ_j a_sj k_j), s = 2..7, with row 7 = b, c7 = 1, so
 //! y_new = y + h Σ b_j k_j is the stage-7 input and k7 = f(t + h, y_new) is the next k1.
 
+// The kernels index several arrays with one i, as the Fortran loops do.
+#![allow(clippy::needless_range_loop)]
+
 use super::OdeSystem;
 use super::stepper::Work;
 
@@ -147,11 +150,7 @@ pub(crate) fn attempt<S: OdeSystem>(sys: &mut S, w: &mut Work, t: f64, h: f64) -
 /// cont3 = cont1 − h k7 − cont2, cont4 = h Σ_j d_j k_j.
 pub(crate) fn dense_coefficients(w: &mut Work, h: f64) {
     let Work {
-        y,
-        y_old,
-        k,
-        cont,
-        ..
+        y, y_old, k, cont, ..
     } = w;
     let n = y.len();
     let (k1, k3, k4, k5, k6, k7) = (&k[FSAL], &k[2], &k[3], &k[4], &k[5], &k[0]);

@@ -105,7 +105,10 @@ mod tests {
     fn brent_finds_pi_on_the_far_side() {
         let t = brent(f64::sin, 3.0, 4.0, 3f64.sin(), 4f64.sin(), 0.0);
         assert!((t - std::f64::consts::PI).abs() <= 4.0 * f64::EPSILON * 4.0);
-        assert!(t.sin() <= 0.0, "far side: sin(t) must have the sign of sin(4)");
+        assert!(
+            t.sin() <= 0.0,
+            "far side: sin(t) must have the sign of sin(4)"
+        );
         // Reversed orientation (decreasing bracket) and a rising function.
         let f = |t: f64| t * t * t - 2.0;
         let t = brent(f, 2.0, 0.0, f(2.0), f(0.0), 1e-14);

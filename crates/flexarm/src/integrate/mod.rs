@@ -65,7 +65,7 @@
 //! ```
 //! use flexarm::integrate::{samples::FallingBody, OdeSystem, Options, SampleClock, Stepper, Stop};
 //!
-//! let mut ball = FallingBody { gravity: 9.81, restitution: 0.5 };
+//! let mut ball = FallingBody { gravity: 9.81, restitution: 0.9 };
 //! let mut stepper = Stepper::new(Options::dop853(1e-10, 1e-10), &mut ball, 0.0, &[1.0, 0.0], 3.0)?;
 //! let mut clock = SampleClock::new(0.0, 0.01, 3.0)?;
 //! let mut heights = Vec::new();
@@ -82,7 +82,7 @@
 //!     }
 //! }
 //! assert_eq!(heights.len(), 301);
-//! assert!(bounces >= 3);
+//! assert_eq!(bounces, 4); // at 0.45 s, 1.26 s, 2.00 s, 2.65 s
 //! # Ok::<(), flexarm::integrate::IntegrateError>(())
 //! ```
 

@@ -190,7 +190,7 @@ impl Options {
         }
         // Hairer: a negative WORK(5) gives beta = 0; beta > 0.2 is "curious input".
         let beta = self.beta.unwrap_or(method.default_beta());
-        if !(beta <= 0.2) {
+        if beta.is_nan() || beta > 0.2 {
             return Err(IntegrateError::invalid(format!(
                 "beta must be <= 0.2, got {beta}"
             )));
@@ -203,10 +203,7 @@ impl Options {
             .initial_step
             .map(|h| positive("initial_step", h.abs()))
             .transpose()?;
-        let max_step = self
-            .max_step
-            .map(|h| positive("max_step", h))
-            .transpose()?;
+        let max_step = self.max_step.map(|h| positive("max_step", h)).transpose()?;
         if !(self.event_tol.is_finite() && self.event_tol >= 0.0) {
             return Err(IntegrateError::invalid(format!(
                 "event_tol must be finite and >= 0, got {}",

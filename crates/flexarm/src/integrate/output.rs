@@ -123,7 +123,11 @@ mod tests {
         let times: Vec<f64> = SampleClock::new(0.0, 0.1, 1.0).unwrap().collect();
         assert_eq!(times.len(), 11);
         assert!((times[3] - 0.3).abs() <= 4.0 * f64::EPSILON);
-        assert!(times[10] >= 1.0 && times[10] <= 1.0);
+        assert_eq!(
+            times[10].to_bits(),
+            1f64.to_bits(),
+            "the last sample is `end` exactly"
+        );
         let back: Vec<f64> = SampleClock::new(1.0, -0.25, 0.0).unwrap().collect();
         assert_eq!(back.len(), 5);
         assert!(SampleClock::new(0.0, -0.1, 1.0).is_err());

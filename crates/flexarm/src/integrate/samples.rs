@@ -30,7 +30,8 @@ pub struct Arenstorf {
 impl Arenstorf {
     /// μ of Hairer's drivers.
     pub const MU: f64 = 0.012277471;
-    /// Initial value of Hairer's drivers (at t = 0).
+    /// Initial value of Hairer's drivers (at t = 0), digits as in `dr_dop853.f`.
+    #[allow(clippy::excessive_precision)]
     pub const Y0: [f64; 4] = [0.994, 0.0, 0.0, -2.00158510637908252240537862224];
     /// Period T of the orbit (Hairer's XEND); y(T) = y0.
     pub const PERIOD: f64 = 17.0652165601579625588917206249;
@@ -222,7 +223,7 @@ impl FallingBody {
     /// The impulsive reset at an impact: h = 0, v ← −e·v.
     pub fn bounce(&self, y: &mut [f64]) {
         y[0] = 0.0;
-        y[1] = -self.restitution * y[1];
+        y[1] *= -self.restitution;
     }
 }
 

@@ -53,8 +53,10 @@ struct Events {
     g_left: Vec<f64>,
     /// g at the end of the current step.
     g_right: Vec<f64>,
-    /// Scratch for g at interior points.
+    /// Scratch for g at interior points (root finding).
     g_tmp: Vec<f64>,
+    /// g at the end of the quiet window after a (re)start, when it lies inside the step.
+    g_probe: Vec<f64>,
     /// Scratch for y at interior points.
     y_tmp: Vec<f64>,
     /// Crossings before this time (in the direction of integration) belong to the
@@ -180,6 +182,7 @@ impl Stepper {
                 g_left: vec![0.0; m],
                 g_right: vec![0.0; m],
                 g_tmp: vec![0.0; m],
+                g_probe: vec![0.0; m],
                 y_tmp: vec![0.0; n],
                 quiet_until: None,
                 stale: false,
@@ -257,11 +260,13 @@ impl Stepper {
                 )
             }
         };
-        self.reset_events(sys);
+        self.reset_events(sys, true);
         Ok(())
     }
 
-    fn reset_events(&mut self, sys: &mut impl OdeSystem) {
+    /// Evaluates g at the current point as the left values of the next step; after a
+    /// (re)start (`quiet`) also opens the quiet window.
+    fn reset_events(&mut self, sys: &mut impl OdeSystem, quiet: bool) {
         if self.ev.g_left.is_empty() {
             return;
         }
@@ -269,7 +274,7 @@ impl Stepper {
         self.stats.event_evaluations += 1;
         self.ev.stale = false;
         let w = 4.0 * f64::EPSILON * self.t.abs().max(1.0) + self.opts.event_tol;
-        self.ev.quiet_until = Some(self.t + 10.0 * w * self.posneg);
+        self.ev.quiet_until = quiet.then_some(self.t + 10.0 * w * self.posneg);
     }
 
     /// Current time t (units of t).
@@ -328,7 +333,11 @@ impl Stepper {
     /// If `out` has the wrong length, or after an error (when the last step's stages are
     /// lost: see [`dense_interval`](Self::dense_interval)).
     pub fn dense(&self, t: f64, out: &mut [f64]) {
-        assert_eq!(out.len(), self.n, "dense: output slice has the wrong length");
+        assert_eq!(
+            out.len(),
+            self.n,
+            "dense: output slice has the wrong length"
+        );
         if !self.has_step {
             out.copy_from_slice(&self.w.y);
             return;
@@ -337,7 +346,14 @@ impl Stepper {
             self.dense_ready,
             "dense output of the last step is not available (the integration failed)"
         );
-        dense_eval(self.opts.method, &self.w.cont, self.t_old, self.h_last, t, out);
+        dense_eval(
+            self.opts.method,
+            &self.w.cont,
+            self.t_old,
+            self.h_last,
+            t,
+            out,
+        );
     }
 
     /// Performs one accepted step (with as many rejected attempts as needed) and prepares
@@ -366,7 +382,9 @@ impl Stepper {
     /// crossings of one g_i within a step are invisible (as in all such codes). A crossing
     /// within 10·(4·eps·max(|t0|, 1) + `event_tol`) after a (re)start at t0 is taken to be
     /// the root the start point lies on and is not reported; so is a zero of g_i at a step
-    /// start.
+    /// start. (So an impact sequence that accumulates — a ball coming to rest, Zeno — ends
+    /// with the body passing through its surface once the flights are shorter than that
+    /// window: switch the mode to "resting" before, e.g. when the rebound speed is small.)
     ///
     /// Every sample time t_s with t_old < t_s ≤ t_new (and ≤ the event time) is emitted
     /// through `on_sample(t_s, y(t_s))`, from the dense output (at t_s = t_new, the step's
@@ -383,7 +401,7 @@ impl Stepper {
             self.restart_here(sys)?;
         }
         if self.ev.stale {
-            self.reset_events(sys);
+            self.reset_events(sys, false);
         }
         let p = self.posneg;
         while let Some(ts) = samples.peek() {
@@ -589,15 +607,11 @@ impl Stepper {
                 if !probe_done && !covers_step {
                     self.ensure_dense(sys);
                     self.dense_into_tmp(tq);
-                    sys.events(tq, &self.ev.y_tmp, &mut self.ev.g_tmp);
+                    sys.events(tq, &self.ev.y_tmp, &mut self.ev.g_probe);
                     self.stats.event_evaluations += 1;
                     probe_done = true;
                 }
-                let gq = if covers_step {
-                    gb
-                } else {
-                    self.ev.g_tmp[i]
-                };
+                let gq = if covers_step { gb } else { self.ev.g_probe[i] };
                 if crosses(ga, gq) {
                     // The start point's own root: look only for a further crossing.
                     if gq == 0.0 || !crosses(gq, gb) {
@@ -697,14 +711,7 @@ fn dense_eval(method: Method, cont: &[f64], t_old: f64, h: f64, t: f64, out: &mu
 /// h = min(100 |h0|, h1, hmax), with the sign of the direction.
 ///
 /// Uses `k[0]` = f0 and `k[1]`, `y_stage` as scratch; one f evaluation.
-fn hinit(
-    sys: &mut impl OdeSystem,
-    w: &mut Work,
-    t: f64,
-    posneg: f64,
-    iord: u32,
-    hmax: f64,
-) -> f64 {
+fn hinit(sys: &mut impl OdeSystem, w: &mut Work, t: f64, posneg: f64, iord: u32, hmax: f64) -> f64 {
     let Work {
         y,
         y_stage,

@@ -30,9 +30,13 @@ fn harmonic_fixed(method: Method, n: usize) -> f64 {
 
 #[test]
 fn fixed_step_order_on_the_harmonic_oscillator() {
-    let e5: Vec<f64> = [10, 20, 40, 80, 160].map(|n| harmonic_fixed(Method::Dopri5, n)).into();
+    let e5: Vec<f64> = [10, 20, 40, 80, 160]
+        .map(|n| harmonic_fixed(Method::Dopri5, n))
+        .into();
     check_slopes("DOPRI5 harmonic", &e5, 4.85, 5.25);
-    let e8: Vec<f64> = [10, 20, 40, 80].map(|n| harmonic_fixed(Method::Dop853, n)).into();
+    let e8: Vec<f64> = [10, 20, 40, 80]
+        .map(|n| harmonic_fixed(Method::Dop853, n))
+        .into();
     check_slopes("DOP853 harmonic", &e8, 7.8, 8.4);
 }
 
@@ -47,9 +51,14 @@ fn fixed_step_order_on_nonlinear_problems() {
             // Max error over the grid of one period (exact solution from Kepler's equation).
             let h = Kepler::PERIOD / n as f64;
             let mut sys = kepler;
-            let mut s =
-                Stepper::new(fixed_step(Method::Dopri5, h), &mut sys, 0.0, &kepler.initial(), Kepler::PERIOD)
-                    .unwrap();
+            let mut s = Stepper::new(
+                fixed_step(Method::Dopri5, h),
+                &mut sys,
+                0.0,
+                &kepler.initial(),
+                Kepler::PERIOD,
+            )
+            .unwrap();
             let mut worst = 0.0_f64;
             while !s.is_finished() {
                 s.step(&mut sys).unwrap();
@@ -62,7 +71,8 @@ fn fixed_step_order_on_nonlinear_problems() {
     let e8: Vec<f64> = [20, 40, 80]
         .map(|n| {
             let h = 0.9 / n as f64;
-            let (y, _) = solve(fixed_step(Method::Dop853, h), &mut Blowup, 0.0, &[1.0], 0.9).unwrap();
+            let (y, _) =
+                solve(fixed_step(Method::Dop853, h), &mut Blowup, 0.0, &[1.0], 0.9).unwrap();
             (y[0] - Blowup::exact(0.0, 1.0, 0.9)).abs()
         })
         .into();
@@ -76,7 +86,8 @@ fn fixed_step_order_on_nonlinear_problems() {
 /// show the order.)
 #[test]
 fn adaptive_error_follows_the_tolerance() {
-    for (method, slope_lo, slope_hi) in [(Method::Dopri5, 0.85, 1.2), (Method::Dop853, 0.95, 1.35)] {
+    for (method, slope_lo, slope_hi) in [(Method::Dopri5, 0.85, 1.2), (Method::Dop853, 0.95, 1.35)]
+    {
         let mut rows = Vec::new();
         for k in 6..=12 {
             let tol = 10f64.powi(-k);
@@ -86,8 +97,14 @@ fn adaptive_error_follows_the_tolerance() {
                 atol: tol,
                 ..Options::default()
             };
-            let (y, stats) =
-                solve(opts, &mut Arenstorf::new(), 0.0, &Arenstorf::Y0, Arenstorf::PERIOD).unwrap();
+            let (y, stats) = solve(
+                opts,
+                &mut Arenstorf::new(),
+                0.0,
+                &Arenstorf::Y0,
+                Arenstorf::PERIOD,
+            )
+            .unwrap();
             rows.push((tol, max_diff(&y, &Arenstorf::Y0), stats.evaluations as f64));
         }
         let (first, last) = (rows[0], rows[rows.len() - 1]);
@@ -97,14 +114,23 @@ fn adaptive_error_follows_the_tolerance() {
             eprintln!("{method:?}: tol {tol:.0e}: error {err:.3e}, {n} evaluations");
         }
         eprintln!("{method:?}: d log err / d log tol = {slope_tol:.2}, error ~ N^-{work_order:.2}");
-        assert!(slope_tol > slope_lo && slope_tol < slope_hi, "{method:?}: {slope_tol}");
+        assert!(
+            slope_tol > slope_lo && slope_tol < slope_hi,
+            "{method:?}: {slope_tol}"
+        );
         if method == Method::Dopri5 {
-            assert!(work_order > 4.5 && work_order < 7.0, "DOPRI5: work order {work_order}");
+            assert!(
+                work_order > 4.5 && work_order < 7.0,
+                "DOPRI5: work order {work_order}"
+            );
         } else {
             assert!(work_order > 7.5, "DOP853: work order {work_order}");
         }
         for w in rows.windows(2) {
-            assert!(w[1].2 > w[0].2, "{method:?}: more work at a tighter tolerance");
+            assert!(
+                w[1].2 > w[0].2,
+                "{method:?}: more work at a tighter tolerance"
+            );
         }
     }
 }
@@ -123,7 +149,10 @@ fn global_error_is_of_the_order_of_the_tolerance() {
             let mut sys = WithoutEvents(Harmonic::unit());
             let (y, _) = solve(opts, &mut sys, 0.0, &[0.0, 1.0], 10.0).unwrap();
             let err = max_diff(&y, &sys.0.exact(0.0, &[0.0, 1.0], 10.0));
-            assert!(err < 10.0 * tol && err > 1e-2 * tol, "{method:?} tol {tol:e}: error {err:e}");
+            assert!(
+                err < 10.0 * tol && err > 1e-2 * tol,
+                "{method:?} tol {tol:e}: error {err:e}"
+            );
         }
     }
 }

@@ -42,11 +42,17 @@ fn dense_output_is_as_accurate_as_the_steps_on_the_harmonic_oscillator() {
     ] {
         let (dense, grid) = harmonic_errors(method, tol);
         eprintln!("{method:?} tol {tol:e}: dense {dense:.3e}, grid {grid:.3e}");
-        assert!(dense <= 2.0 * grid.max(tol), "{method:?} {tol:e}: dense {dense:e} vs grid {grid:e}");
+        assert!(
+            dense <= 2.0 * grid.max(tol),
+            "{method:?} {tol:e}: dense {dense:e} vs grid {grid:e}"
+        );
     }
     // The bug to avoid (a crate measured 8e-7 here): DOP853 at 1e-10 must stay near 1e-10.
     let (dense, _) = harmonic_errors(Method::Dop853, 1e-10);
-    assert!(dense < 5e-10, "DOP853 dense output error {dense:e} at tol 1e-10");
+    assert!(
+        dense < 5e-10,
+        "DOP853 dense output error {dense:e} at tol 1e-10"
+    );
 }
 
 /// On a nonlinear problem with a close approach, the dense output's *local* error (from the
@@ -84,7 +90,10 @@ fn dense_output_local_error_on_the_arenstorf_orbit() {
             }
         }
         eprintln!("{method:?} tol {tol:e}: local dense error / sk = {worst:.2}");
-        assert!(worst <= 25.0, "{method:?}: weighted local dense error {worst}");
+        assert!(
+            worst <= 25.0,
+            "{method:?}: weighted local dense error {worst}"
+        );
     }
 }
 
@@ -137,11 +146,17 @@ fn dense_output_error_is_the_global_error_on_the_arenstorf_orbit() {
         let (e_end, e_mid) = (reference(&ends), reference(&mids));
         let worst_end = e_end.iter().fold(0.0_f64, |m, &e| m.max(e));
         let worst_mid = e_mid.iter().fold(0.0_f64, |m, &e| m.max(e));
-        eprintln!("{method:?} tol {tol:e}: global error at step ends {worst_end:.3e}, at midpoints {worst_mid:.3e}");
+        eprintln!(
+            "{method:?} tol {tol:e}: global error at step ends {worst_end:.3e}, at midpoints {worst_mid:.3e}"
+        );
         // Midpoint i lies between the ends i − 1 and i.
         for i in 1..e_mid.len() {
             let bound = e_end[i - 1].max(e_end[i]);
-            assert!(e_mid[i] <= 1.5 * bound + 30.0 * tol, "{method:?}: midpoint {i}: {} vs {bound}", e_mid[i]);
+            assert!(
+                e_mid[i] <= 1.5 * bound + 30.0 * tol,
+                "{method:?}: midpoint {i}: {} vs {bound}",
+                e_mid[i]
+            );
         }
         assert!(worst_mid <= 1.2 * worst_end);
     }
@@ -165,7 +180,10 @@ fn dense_output_order() {
         }
         for w in errs.windows(2) {
             let order = (w[0] / w[1]).log2();
-            eprintln!("{method:?}: dense local errors {:?}, slope {order:.2}", errs.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>());
+            eprintln!(
+                "{method:?}: dense local errors {:?}, slope {order:.2}",
+                errs.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>()
+            );
             assert!(order > lo && order < hi, "{method:?}: slope {order}");
         }
     }
@@ -188,12 +206,19 @@ fn dense_output_reproduces_the_step_ends() {
             s.step(&mut sys).unwrap();
             let (a, b) = s.dense_interval().unwrap();
             s.dense(a, &mut out);
-            assert!(max_diff(&out, &prev) <= 0.0, "dense(t_old) is y_old exactly");
+            assert!(
+                max_diff(&out, &prev) <= 0.0,
+                "dense(t_old) is y_old exactly"
+            );
             s.dense(b, &mut out);
             // θ = (t_new − t_old)/h is 1 up to rounding of t_new = t_old + h: allow
             // eps·|t|·|f| on top of a few ulps of y.
             let scale = s.state().iter().fold(1.0_f64, |m, v| m.max(v.abs()));
-            let fmax = s.derivative().unwrap().iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let fmax = s
+                .derivative()
+                .unwrap()
+                .iter()
+                .fold(0.0_f64, |m, v| m.max(v.abs()));
             let tol = 8.0 * f64::EPSILON * (scale + b.abs() * fmax);
             assert!(max_diff(&out, s.state()) <= tol, "dense(t_new) vs y_new");
             prev = s.state().to_vec();
@@ -212,31 +237,49 @@ fn samples_do_not_change_the_steps() {
             atol: 1e-9,
             ..Options::default()
         };
-        let (y_plain, plain) =
-            solve(opts.clone(), &mut Arenstorf::new(), 0.0, &Arenstorf::Y0, Arenstorf::PERIOD).unwrap();
+        let (y_plain, plain) = solve(
+            opts.clone(),
+            &mut Arenstorf::new(),
+            0.0,
+            &Arenstorf::Y0,
+            Arenstorf::PERIOD,
+        )
+        .unwrap();
         let mut sys = Arenstorf::new();
         let mut s = Stepper::new(opts, &mut sys, 0.0, &Arenstorf::Y0, Arenstorf::PERIOD).unwrap();
         // 1700 intervals: the last sample is t_end itself.
         let dt = Arenstorf::PERIOD / 1700.0;
-        let expected: Vec<f64> = SampleClock::new(0.0, dt, Arenstorf::PERIOD).unwrap().collect();
+        let expected: Vec<f64> = SampleClock::new(0.0, dt, Arenstorf::PERIOD)
+            .unwrap()
+            .collect();
         assert_eq!(expected.len(), 1701);
         let mut clock = SampleClock::new(0.0, dt, Arenstorf::PERIOD).unwrap();
         let mut got = Vec::new();
-        s.advance(&mut sys, &mut clock, &mut |t, y| got.push((t, y.to_vec()))).unwrap();
+        s.advance(&mut sys, &mut clock, &mut |t, y| got.push((t, y.to_vec())))
+            .unwrap();
         let sampled = s.stats();
         assert_eq!(sampled.accepted, plain.accepted, "{method:?}");
         assert_eq!(sampled.rejected, plain.rejected, "{method:?}");
         assert_eq!(sampled.steps, plain.steps, "{method:?}");
         if method == Method::Dopri5 {
-            assert_eq!(sampled.evaluations, plain.evaluations, "DOPRI5 dense output is free");
+            assert_eq!(
+                sampled.evaluations, plain.evaluations,
+                "DOPRI5 dense output is free"
+            );
         }
         assert_eq!(got.len(), expected.len());
         for ((t, _), te) in got.iter().zip(&expected) {
             assert_eq!(t.to_bits(), te.to_bits(), "sample time as requested");
         }
-        assert!(max_diff(&got[0].1, &Arenstorf::Y0) <= 0.0, "sample at t0 is y0");
+        assert!(
+            max_diff(&got[0].1, &Arenstorf::Y0) <= 0.0,
+            "sample at t0 is y0"
+        );
         let last = &got.last().unwrap().1;
-        assert!(max_diff(last, &y_plain) <= 0.0, "sample at t_end is the final state");
+        assert!(
+            max_diff(last, &y_plain) <= 0.0,
+            "sample at t_end is the final state"
+        );
         assert!(max_diff(last, s.state()) <= 0.0);
     }
 }

@@ -8,10 +8,10 @@ mod errors;
 mod events;
 mod tableau;
 
-use super::{OdeSystem, Options, SampleTimes, Stepper, Stop};
+use super::{Direction, OdeSystem, Options, SampleTimes, Stepper, Stop};
 
 /// Runs `advance` to t_end, restarting at every event with `reset` applied to the state.
-/// Returns the events (index, time) and the samples (t, y).
+/// Returns the events (index, time, direction) and the samples (t, y).
 #[allow(clippy::type_complexity)]
 pub(super) fn run_with_events<S: OdeSystem>(
     options: Options,
@@ -21,7 +21,7 @@ pub(super) fn run_with_events<S: OdeSystem>(
     t_end: f64,
     samples: &mut dyn SampleTimes,
     mut reset: impl FnMut(&mut S, usize, f64, &mut Vec<f64>),
-) -> (Vec<(usize, f64)>, Vec<(f64, Vec<f64>)>, Stepper) {
+) -> (Vec<(usize, f64, Direction)>, Vec<(f64, Vec<f64>)>, Stepper) {
     let mut stepper = Stepper::new(options, sys, t0, y0, t_end).unwrap();
     let mut events = Vec::new();
     let mut out = Vec::new();
@@ -31,8 +31,12 @@ pub(super) fn run_with_events<S: OdeSystem>(
             .unwrap();
         match stop {
             Stop::Finished => break,
-            Stop::Event { index, time, .. } => {
-                events.push((index, time));
+            Stop::Event {
+                index,
+                time,
+                direction,
+            } => {
+                events.push((index, time, direction));
                 assert!(events.len() < 1000, "runaway event loop");
                 let mut y = stepper.state().to_vec();
                 reset(sys, index, time, &mut y);
@@ -69,6 +73,8 @@ pub(super) fn fixed_step(method: super::Method, h: f64) -> Options {
 
 /// Max-norm of a − b.
 pub(super) fn max_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
-

@@ -57,10 +57,13 @@ fn a_ij(table: &[(&str, &str, &str)], i: usize, j: usize) -> Q {
 }
 
 fn coef_f64(table: &[(&str, &str, &str)], name: &str) -> f64 {
-    table.iter().find(|(n, _, _)| *n == name).map_or(0.0, |(_, num, den)| {
-        let p = |s: &str| s.replace(' ', "").parse::<f64>().unwrap();
-        p(num) / p(den)
-    })
+    table
+        .iter()
+        .find(|(n, _, _)| *n == name)
+        .map_or(0.0, |(_, num, den)| {
+            let p = |s: &str| s.replace(' ', "").parse::<f64>().unwrap();
+            p(num) / p(den)
+        })
 }
 
 /// A Butcher tableau with stages 1..=s (0-based storage).
@@ -83,11 +86,11 @@ fn trees(max: usize) -> Vec<(usize, Vec<usize>)> {
                 continue;
             }
             let from = children.last().copied().unwrap_or(0);
-            for idx in from..known {
-                if sum + trees[idx].0 <= order - 1 {
+            for (idx, tree) in trees.iter().enumerate().take(known).skip(from) {
+                if sum + tree.0 < order {
                     let mut ch = children.clone();
                     ch.push(idx);
-                    stack.push((ch, sum + trees[idx].0));
+                    stack.push((ch, sum + tree.0));
                 }
             }
         }
@@ -107,7 +110,7 @@ fn elementary_weights(tab: &Tableau<Q>, trees: &[(usize, Vec<usize>)]) -> Vec<(V
             for (vi, ai) in v.iter_mut().zip(&a_phi[ch]) {
                 *vi = &*vi * ai;
             }
-            gamma = gamma * &phi[ch].1;
+            gamma *= &phi[ch].1;
         }
         let av: Vec<Q> = (0..s)
             .map(|i| (0..s).fold(Q::zero(), |acc, j| acc + &tab.a[i][j] * &v[j]))
@@ -137,7 +140,13 @@ fn dopri5_tableau() -> (Tableau<Q>, Vec<Q>, Vec<Q>) {
         .map(|i| (1..=s).map(|j| a_ij(t, i, j)).collect())
         .collect();
     let c = (1..=s)
-        .map(|i| if i >= 6 { Q::one() } else { coef(t, &format!("C{i}")) })
+        .map(|i| {
+            if i >= 6 {
+                Q::one()
+            } else {
+                coef(t, &format!("C{i}"))
+            }
+        })
         .collect();
     let b: Vec<Q> = (1..=s).map(|j| coef(t, &format!("A7{j}"))).collect();
     let e: Vec<Q> = (1..=s).map(|j| coef(t, &format!("E{j}"))).collect();
@@ -194,14 +203,20 @@ fn dopri5_rows_sum_to_nodes_and_order_conditions_hold_exactly() {
     for ((order, _), (v, gamma)) in trees.iter().zip(&phi) {
         let res = dot(&b, v) - gamma.recip();
         if *order <= 5 {
-            assert!(res.is_zero(), "order condition fails for a tree of order {order}");
+            assert!(
+                res.is_zero(),
+                "order condition fails for a tree of order {order}"
+            );
         } else {
             order6_defect |= !res.is_zero();
         }
         // Embedded solution b̂ = b − e: order 4 exactly, not 5.
         let res_hat = dot(&e, v);
         if *order <= 4 {
-            assert!(res_hat.is_zero(), "embedded order-4 condition, tree order {order}");
+            assert!(
+                res_hat.is_zero(),
+                "embedded order-4 condition, tree order {order}"
+            );
         }
     }
     assert!(order6_defect, "DOPRI5 is not of order 6");
@@ -215,10 +230,18 @@ fn dopri5_dense_output_has_order_4_exactly() {
     let t = dopri5::DECIMALS;
     let s = 7;
     let d: Vec<Q> = (1..=s).map(|j| coef(t, &format!("D{j}"))).collect();
-    let unit = |j: usize| -> Vec<Q> { (0..s).map(|i| if i == j { Q::one() } else { Q::zero() }).collect() };
+    let unit = |j: usize| -> Vec<Q> {
+        (0..s)
+            .map(|i| if i == j { Q::one() } else { Q::zero() })
+            .collect()
+    };
     let trees = trees(5);
     let phi = elementary_weights(&tab, &trees);
-    for theta in [Q::new(1.into(), 3.into()), Q::new(1.into(), 2.into()), Q::new(9.into(), 10.into())] {
+    for theta in [
+        Q::new(1.into(), 3.into()),
+        Q::new(1.into(), 2.into()),
+        Q::new(9.into(), 10.into()),
+    ] {
         // (y(θ) − y0)/h as weights on the stages, from CONTD5 with
         // c1 = Σb k, c2 = k1 − c1, c3 = c1 − k7 − c2, c4 = Σ d k.
         let c1 = b.clone();
@@ -226,9 +249,7 @@ fn dopri5_dense_output_has_order_4_exactly() {
         let c3: Vec<Q> = (0..s).map(|i| &c1[i] - &unit(6)[i] - &c2[i]).collect();
         let th1 = Q::one() - &theta;
         let bt: Vec<Q> = (0..s)
-            .map(|i| {
-                &theta * (&c1[i] + &th1 * (&c2[i] + &theta * (&c3[i] + &th1 * &d[i])))
-            })
+            .map(|i| &theta * (&c1[i] + &th1 * (&c2[i] + &theta * (&c3[i] + &th1 * &d[i]))))
             .collect();
         for ((order, _), (v, gamma)) in trees.iter().zip(&phi) {
             let res = dot(&bt, v) - pow(&theta, *order) / gamma;
@@ -288,11 +309,19 @@ fn dop853_dense_output_has_order_7() {
     let s = 16;
     let d = |row: usize| -> Vec<Q> { (1..=s).map(|j| coef(t, &format!("D{row}{j}"))).collect() };
     let (d4, d5, d6, d7) = (d(4), d(5), d(6), d(7));
-    let unit = |j: usize| -> Vec<Q> { (0..s).map(|i| if i == j { Q::one() } else { Q::zero() }).collect() };
+    let unit = |j: usize| -> Vec<Q> {
+        (0..s)
+            .map(|i| if i == j { Q::one() } else { Q::zero() })
+            .collect()
+    };
     let trees = trees(8);
     let phi = elementary_weights(&tab, &trees);
     let eps = tiny(24);
-    for theta in [Q::new(1.into(), 3.into()), Q::new(1.into(), 2.into()), Q::new(4.into(), 5.into())] {
+    for theta in [
+        Q::new(1.into(), 3.into()),
+        Q::new(1.into(), 2.into()),
+        Q::new(4.into(), 5.into()),
+    ] {
         // CONTD8: c1 = Σ b k, c2 = k1 − c1, c3 = c1 − k13 − c2, c4..c7 = Σ d k.
         let c1 = b.clone();
         let c2: Vec<Q> = (0..s).map(|i| &unit(0)[i] - &c1[i]).collect();
@@ -308,7 +337,10 @@ fn dop853_dense_output_has_order_7() {
         for ((order, _), (v, gamma)) in trees.iter().zip(&phi) {
             let res = (dot(&bt, v) - pow(&theta, *order) / gamma).abs();
             if *order <= 7 {
-                assert!(res < eps, "dense order condition, tree order {order}: {res}");
+                assert!(
+                    res < eps,
+                    "dense order condition, tree order {order}: {res}"
+                );
             } else if res > order8_defect {
                 order8_defect = res;
             }
@@ -324,13 +356,24 @@ fn order_conditions_hold_in_f64() {
         let a: Vec<Vec<f64>> = (1..=s)
             .map(|i| {
                 (1..=s)
-                    .map(|j| if j < i { coef_f64(table, &format!("A{i}{j}")) } else { 0.0 })
+                    .map(|j| {
+                        if j < i {
+                            coef_f64(table, &format!("A{i}{j}"))
+                        } else {
+                            0.0
+                        }
+                    })
                     .collect()
             })
             .collect();
         for i in 0..s {
             let sum: f64 = a[i].iter().sum();
-            assert!((sum - c[i]).abs() <= tol, "row {} sum {sum} vs c {}", i + 1, c[i]);
+            assert!(
+                (sum - c[i]).abs() <= tol,
+                "row {} sum {sum} vs c {}",
+                i + 1,
+                c[i]
+            );
         }
         let trees = trees(p);
         let mut phi: Vec<Vec<f64>> = Vec::new();
@@ -346,7 +389,9 @@ fn order_conditions_hold_in_f64() {
                 }
                 g *= gamma[ch];
             }
-            let av = (0..s).map(|i| (0..s).map(|j| a[i][j] * v[j]).sum()).collect();
+            let av = (0..s)
+                .map(|i| (0..s).map(|j| a[i][j] * v[j]).sum())
+                .collect();
             let res: f64 = b.iter().zip(&v).map(|(x, y)| x * y).sum::<f64>() - 1.0 / g;
             worst = worst.max(res.abs());
             aphi.push(av);
@@ -358,13 +403,25 @@ fn order_conditions_hold_in_f64() {
     let t5 = dopri5::DECIMALS;
     let b5: Vec<f64> = (1..=7).map(|j| coef_f64(t5, &format!("A7{j}"))).collect();
     let c5: Vec<f64> = (1..=7)
-        .map(|i| if i >= 6 { 1.0 } else { coef_f64(t5, &format!("C{i}")) })
+        .map(|i| {
+            if i >= 6 {
+                1.0
+            } else {
+                coef_f64(t5, &format!("C{i}"))
+            }
+        })
         .collect();
     check(t5, 7, &b5, &c5, 5, 1e-14);
     let t8 = dop853::DECIMALS;
     let b8: Vec<f64> = (1..=12).map(|j| coef_f64(t8, &format!("B{j}"))).collect();
     let c8: Vec<f64> = (1..=12)
-        .map(|i| if i == 12 { 1.0 } else { coef_f64(t8, &format!("C{i}")) })
+        .map(|i| {
+            if i == 12 {
+                1.0
+            } else {
+                coef_f64(t8, &format!("C{i}"))
+            }
+        })
         .collect();
     check(t8, 12, &b8, &c8, 8, 2e-14);
     // b sums to 1.
