@@ -1,27 +1,25 @@
-#[path = "../tests/common/mod.rs"]
-mod common;
-use common::*;
-use flexarm::impulse::*;
+use flexarm::dynamics::*;
+use flexarm::scenario::Scenario;
 fn main() {
-    let mut rng = Rng::new(5);
-    let mut worst = vec![0.0f64; 41];
-    for _ in 0..3000 {
-        let mut p = random_problem(&mut rng, Impulses::None);
-        p.event.contact = Contact::Collision {
-            restitution: 1.0,
-            tangential: Tangential::Stick,
-        };
-        for n in 1..=40 {
-            let o = solve_fe(&p, n).unwrap().outcome;
-            let g = (o.energy_after - o.energy_before) / o.energy_before;
-            if g > worst[n] {
-                worst[n] = g;
-            }
-        }
-    }
-    for n in 1..=40 {
-        if n < 8 || n % 8 == 0 {
-            println!("{n} {:.3e}", worst[n]);
-        }
+    let sc = Scenario::paper();
+    let t0 = std::time::Instant::now();
+    let run = simulate(&sc.problem, sc.elements, &sc.motion, &mut |_| {}).unwrap();
+    println!("{:?}", t0.elapsed());
+    println!("{:#?}", run.summary);
+    for s in run.samples.iter().step_by(250) {
+        println!(
+            "{:.3} q1 {:.5} q1d {:.5} q6 {:.5} E {:.5} H {:.5} fr {:.4} stuck {} M {:.3} eb {:.2e} hb {:.2e}",
+            s.t,
+            s.joint_angle,
+            s.joint_rate,
+            s.tip_deflection,
+            s.kinetic_energy + s.strain_energy,
+            s.angular_momentum,
+            s.friction_torque,
+            s.stuck,
+            s.root_moment,
+            s.energy_balance,
+            s.momentum_balance
+        );
     }
 }

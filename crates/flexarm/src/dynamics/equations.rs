@@ -78,6 +78,8 @@ pub struct HubResult {
     pub torque: f64,
     /// Joint acceleration q̈1, rad/s².
     pub joint_acceleration: f64,
+    /// Power dissipated by the Rayleigh damping, ḋᵀC ḋ, W.
+    pub damping_power: f64,
 }
 
 /// The assembled FE equations of motion of the arm.
@@ -227,25 +229,39 @@ impl ArmEquations {
         w.dd.copy_from_slice(v);
         w.dd[0] = 0.0;
         let q1dot = v[0];
-        let delta = a_times(self.model, &self.link_mass, self.geometric.as_ref(), self.tip_mass, tip, &w.d, &mut w.t1, &mut w.ad);
+        let delta = a_times(
+            self.model,
+            &self.link_mass,
+            self.geometric.as_ref(),
+            self.tip_mass,
+            tip,
+            &w.d,
+            &mut w.t1,
+            &mut w.ad,
+        );
 
         // Elastic generalized forces Q_e = −K d − C ḋ + q̇1² A d (entries 1..n).
         self.stiffness.mul_vec(&w.d, &mut w.t1);
         for i in 0..n {
             w.f[i] = -w.t1[i] + q1dot * q1dot * w.ad[i];
         }
+        let mut damping_power = 0.0;
         if let Some(c) = self.damping {
             if c.mass_coefficient != 0.0 {
                 self.link_mass.mul_vec(&w.dd, &mut w.t2);
                 w.t2[tip] += self.tip_mass * w.dd[tip];
-                for i in 0..n {
-                    w.f[i] -= c.mass_coefficient * w.t2[i];
+                for i in 1..n {
+                    let f = c.mass_coefficient * w.t2[i];
+                    w.f[i] -= f;
+                    damping_power += f * w.dd[i];
                 }
             }
             if c.stiffness_coefficient != 0.0 {
                 self.stiffness.mul_vec(&w.dd, &mut w.t2);
-                for i in 0..n {
-                    w.f[i] -= c.stiffness_coefficient * w.t2[i];
+                for i in 1..n {
+                    let f = c.stiffness_coefficient * w.t2[i];
+                    w.f[i] -= f;
+                    damping_power += f * w.dd[i];
                 }
             }
         }
@@ -270,6 +286,7 @@ impl ArmEquations {
             Hub::Torque(t) => HubResult {
                 torque: t,
                 joint_acceleration: acc[0],
+                damping_power,
             },
             Hub::Acceleration(alpha) => {
                 // M⁻¹e₀ = z/(1 + δ z₀); add τ* M⁻¹e₀ so that a₀ = α.
@@ -283,6 +300,7 @@ impl ArmEquations {
                 HubResult {
                     torque: tau,
                     joint_acceleration: alpha,
+                    damping_power,
                 }
             }
         };
@@ -299,7 +317,16 @@ impl ArmEquations {
         let w = &mut self.work;
         w.d.copy_from_slice(q);
         w.d[0] = 0.0;
-        a_times(self.model, &self.link_mass, self.geometric.as_ref(), self.tip_mass, self.mesh.tip(), &w.d, &mut w.t1, &mut w.ad)
+        a_times(
+            self.model,
+            &self.link_mass,
+            self.geometric.as_ref(),
+            self.tip_mass,
+            self.mesh.tip(),
+            &w.d,
+            &mut w.t1,
+            &mut w.ad,
+        )
     }
 
     /// Absolute velocities U = v + q̇1 (r − e₀).
@@ -418,7 +445,9 @@ mod tests {
         m[0][0] += delta;
         // Q by finite differences of the Lagrangian L = T − V (relative coordinates):
         // Q_i = ∂L/∂q_i − (d/dt ∂L/∂v_i − Σ_j M_ij a_j) = ∂L/∂q_i − Σ_k ∂²L/∂v_i∂q_k v_k.
-        let lag = |eq: &mut ArmEquations, q: &[f64], v: &[f64]| eq.kinetic_energy(q, v) - eq.strain_energy(q);
+        let lag = |eq: &mut ArmEquations, q: &[f64], v: &[f64]| {
+            eq.kinetic_energy(q, v) - eq.strain_energy(q)
+        };
         let hstep = 1e-6;
         let mut rhs = vec![0.0; n];
         for i in 0..n {
@@ -442,9 +471,19 @@ mod tests {
             rhs[i] = dl_dq - dp + if i == 0 { tau } else { 0.0 };
         }
         // Dense Gaussian elimination.
-        let mut a: Vec<Vec<f64>> = m.iter().zip(&rhs).map(|(r, b)| { let mut r = r.clone(); r.push(*b); r }).collect();
+        let mut a: Vec<Vec<f64>> = m
+            .iter()
+            .zip(&rhs)
+            .map(|(r, b)| {
+                let mut r = r.clone();
+                r.push(*b);
+                r
+            })
+            .collect();
         for k in 0..n {
-            let p = (k..n).max_by(|&x, &y| a[x][k].abs().total_cmp(&a[y][k].abs())).unwrap();
+            let p = (k..n)
+                .max_by(|&x, &y| a[x][k].abs().total_cmp(&a[y][k].abs()))
+                .unwrap();
             a.swap(k, p);
             for i in k + 1..n {
                 let f = a[i][k] / a[k][k];
@@ -462,8 +501,24 @@ mod tests {
     }
 
     fn state(n: usize) -> (Vec<f64>, Vec<f64>) {
-        let q: Vec<f64> = (0..n).map(|i| if i == 0 { 0.3 } else { 0.01 * ((i as f64) * 0.7).sin() }).collect();
-        let v: Vec<f64> = (0..n).map(|i| if i == 0 { 1.5 } else { 0.2 * ((i as f64) * 1.3).cos() }).collect();
+        let q: Vec<f64> = (0..n)
+            .map(|i| {
+                if i == 0 {
+                    0.3
+                } else {
+                    0.01 * ((i as f64) * 0.7).sin()
+                }
+            })
+            .collect();
+        let v: Vec<f64> = (0..n)
+            .map(|i| {
+                if i == 0 {
+                    1.5
+                } else {
+                    0.2 * ((i as f64) * 1.3).cos()
+                }
+            })
+            .collect();
         (q, v)
     }
 
@@ -477,7 +532,12 @@ mod tests {
             let reference = dense_reference(&mut eq, &q, &v, 0.07);
             let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             for i in 0..acc.len() {
-                assert!((acc[i] - reference[i]).abs() < 2e-5 * scale, "{model:?} {i}: {} vs {}", acc[i], reference[i]);
+                assert!(
+                    (acc[i] - reference[i]).abs() < 2e-5 * scale,
+                    "{model:?} {i}: {} vs {}",
+                    acc[i],
+                    reference[i]
+                );
             }
         }
     }
@@ -520,7 +580,13 @@ mod tests {
             if model == Model::Stiffened {
                 // m_tip l q̇1² u(l), u(l) = −½∫w'²
                 let int_wp2: f64 = (0..k)
-                    .map(|i| mesh.eval_field(&d, (i as f64 + 0.5) * l / k as f64).1.powi(2) * l / k as f64)
+                    .map(|i| {
+                        mesh.eval_field(&d, (i as f64 + 0.5) * l / k as f64)
+                            .1
+                            .powi(2)
+                            * l
+                            / k as f64
+                    })
                     .sum();
                 t -= 0.5 * q1dot * q1dot * m_tip * l * int_wp2;
             }
@@ -531,7 +597,17 @@ mod tests {
 
     #[test]
     fn prescribed_acceleration_returns_the_torque_that_produces_it() {
-        let mut eq = ArmEquations::new(&arm(), 1.05, 6, Model::Stiffened, Some(Damping { mass_coefficient: 0.2, stiffness_coefficient: 1e-4 })).unwrap();
+        let mut eq = ArmEquations::new(
+            &arm(),
+            1.05,
+            6,
+            Model::Stiffened,
+            Some(Damping {
+                mass_coefficient: 0.2,
+                stiffness_coefficient: 1e-4,
+            }),
+        )
+        .unwrap();
         let (q, v) = state(eq.dofs());
         let mut acc = vec![0.0; eq.dofs()];
         let r = eq.accelerations(&q, &v, Hub::Acceleration(0.4), &mut acc);

@@ -1,6 +1,11 @@
-//! Finite motion after the event (Section 5): the nonlinear FE equations of motion,
-//! joint friction, Rayleigh damping, and their integration.
+//! Finite motion after the event (Section 5): the nonlinear FE equations of motion
+//! ([`equations`]), joint friction ([`crate::friction`]), Rayleigh damping, and their
+//! integration with event location ([`simulate`]).
 
 pub mod equations;
+pub mod settings;
+pub mod simulate;
 
 pub use equations::{ArmEquations, Damping, Hub, HubResult, Model};
+pub use settings::{Control, FiniteMotion, HubMotion, InitialState, SimulationSettings};
+pub use simulate::{Failure, Sample, SimulationError, SimulationRun, Summary, simulate};

@@ -3,7 +3,10 @@
 use super::IntegrateError;
 
 /// The explicit Runge–Kutta pair.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Method {
     /// Dormand–Prince 5(4), 7 stages (FSAL), dense output of order 4 (Hairer's `dopri5.f`).
     #[default]

@@ -31,10 +31,36 @@
 //! | `event.detachment.impulse` | N s | ≥ 0, along the object's approach | none |
 //! | `event.detachment.static_friction` | – | [0, 1) (impulsive Coulomb law, see [`Detachment`]) | none |
 //! | `discretization.elements` | – | integer in [1, 10⁷] | 10 |
+//! | `simulation.duration` | s | > 0 | 10 |
+//! | `simulation.sample_rate` | 1/s | > 0 (≤ 10⁷ samples in all) | 500 |
+//! | `simulation.integrator` | – | "dopri5", "dop853" | "dop853" |
+//! | `simulation.rtol`, `simulation.atol` | –, state units | > 0 | 1e-8, 1e-10 |
+//! | `simulation.model` | – | "linear", "paper", "stiffened" | "linear" |
+//! | `simulation.initial_state` | – | "continuous", "finite_element" | "continuous" |
+//! | `simulation.max_step` | s | > 0 | the whole span |
+//! | `friction.coulomb_torque` | N m | ≥ 0 | required in `[friction]` |
+//! | `friction.static_torque` | N m | ≥ coulomb_torque | coulomb_torque |
+//! | `friction.viscous` | N m s/rad | ≥ 0 | 0 |
+//! | `friction.stick_band` | rad/s | > 0 | 1e-3 |
+//! | `damping.mass_coefficient` | 1/s | ≥ 0 | 0 |
+//! | `damping.stiffness_coefficient` | s | ≥ 0 | 0 |
+//! | `hub.motion` | – | "free", "spin_up" | "free" |
+//! | `hub.spin_rate` | rad/s | finite (spin_up) | required for spin_up |
+//! | `hub.spin_up_time` | s | > 0 (spin_up) | required for spin_up |
+//! | `control.torque` | N m | finite | 0 |
+//! | `control.stiffness`, `control.damping` | N m/rad, N m s/rad | ≥ 0 | 0 |
+//! | `control.set_angle` | rad | finite | 0 |
+//!
+//! A section that is absent switches its effect off (no friction, no damping, no motor).
 
 mod reader;
 
+use crate::dynamics::{
+    Control, Damping, FiniteMotion, HubMotion, InitialState, Model, SimulationSettings,
+};
+use crate::friction::{DEFAULT_STICK_BAND, Friction};
 use crate::impulse::{Contact, Detachment, Event, ImpressedImpulses, ImpulseProblem, Tangential};
+use crate::integrate::Method;
 use crate::model::{Arm, ArmState, Object, ObjectInertia, Polynomial};
 use reader::{Range, Section};
 use std::fmt;
@@ -86,6 +112,8 @@ pub struct Scenario {
     pub problem: ImpulseProblem,
     /// Number of finite elements N.
     pub elements: usize,
+    /// The finite motion after the event.
+    pub motion: FiniteMotion,
 }
 
 impl Scenario {
@@ -126,7 +154,18 @@ impl Scenario {
     /// Validates an already parsed table (used by parameter sweeps, which edit it).
     pub fn from_table(table: &toml::Table, source_name: &str) -> Result<Self, ScenarioError> {
         let root = Section::root(source_name, table);
-        root.finish(&["arm", "object", "pre_impact", "event", "discretization"])?;
+        root.finish(&[
+            "arm",
+            "object",
+            "pre_impact",
+            "event",
+            "discretization",
+            "simulation",
+            "friction",
+            "damping",
+            "hub",
+            "control",
+        ])?;
 
         let arm_s = root
             .section("arm")?
@@ -164,6 +203,29 @@ impl Scenario {
             ));
         }
 
+        let motion = FiniteMotion {
+            settings: match root.section("simulation")? {
+                Some(s) => read_simulation(&s)?,
+                None => SimulationSettings::default(),
+            },
+            friction: root
+                .section("friction")?
+                .map(|s| read_friction(&s))
+                .transpose()?,
+            damping: root
+                .section("damping")?
+                .map(|s| read_damping(&s))
+                .transpose()?,
+            hub: match root.section("hub")? {
+                Some(s) => read_hub(&s)?,
+                None => HubMotion::Free,
+            },
+            control: root
+                .section("control")?
+                .map(|s| read_control(&s))
+                .transpose()?,
+        };
+
         Ok(Self {
             source_name: source_name.to_string(),
             problem: ImpulseProblem {
@@ -173,6 +235,7 @@ impl Scenario {
                 event,
             },
             elements,
+            motion,
         })
     }
 }
@@ -314,6 +377,111 @@ fn read_event(s: &Section) -> Result<Event, ScenarioError> {
         contact,
         impulses,
         detachment,
+    })
+}
+
+fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
+    s.finish(&[
+        "duration",
+        "sample_rate",
+        "integrator",
+        "rtol",
+        "atol",
+        "model",
+        "initial_state",
+        "max_step",
+    ])?;
+    let d = SimulationSettings::default();
+    let duration = s.number_or("duration", d.duration, Range::Positive, "s")?;
+    let sample_rate = s.number_or("sample_rate", d.sample_rate, Range::Positive, "1/s")?;
+    if duration * sample_rate > 1e7 {
+        return Err(s.error(
+            "sample_rate",
+            format!("= {sample_rate}: duration × sample_rate must be ≤ 1e7 samples"),
+        ));
+    }
+    Ok(SimulationSettings {
+        duration,
+        sample_rate,
+        method: match s.choice_or("integrator", "dop853", &["dopri5", "dop853"])? {
+            "dopri5" => Method::Dopri5,
+            _ => Method::Dop853,
+        },
+        rtol: s.number_or("rtol", d.rtol, Range::Closed(1e-15, 1.0), "-")?,
+        atol: s.number_or("atol", d.atol, Range::Positive, "state units")?,
+        model: match s.choice_or("model", "linear", &["linear", "paper", "stiffened"])? {
+            "paper" => Model::Paper,
+            "stiffened" => Model::Stiffened,
+            _ => Model::Linear,
+        },
+        initial_state: match s.choice_or(
+            "initial_state",
+            "continuous",
+            &["continuous", "finite_element"],
+        )? {
+            "finite_element" => InitialState::FiniteElement,
+            _ => InitialState::Continuous,
+        },
+        max_step: s.number_optional("max_step", Range::Positive, "s")?,
+    })
+}
+
+fn read_friction(s: &Section) -> Result<Friction, ScenarioError> {
+    s.finish(&["coulomb_torque", "static_torque", "viscous", "stick_band"])?;
+    let coulomb = s.number_required("coulomb_torque", Range::NonNegative, "N m")?;
+    let stat = s.number_or("static_torque", coulomb, Range::NonNegative, "N m")?;
+    if stat < coulomb {
+        return Err(s.error(
+            "static_torque",
+            format!("= {stat}: must be ≥ coulomb_torque = {coulomb} (N m)"),
+        ));
+    }
+    Ok(Friction {
+        coulomb_torque: coulomb,
+        static_torque: stat,
+        viscous: s.number_or("viscous", 0.0, Range::NonNegative, "N m s/rad")?,
+        stick_band: s.number_or("stick_band", DEFAULT_STICK_BAND, Range::Positive, "rad/s")?,
+    })
+}
+
+fn read_damping(s: &Section) -> Result<Damping, ScenarioError> {
+    s.finish(&["mass_coefficient", "stiffness_coefficient"])?;
+    Ok(Damping {
+        mass_coefficient: s.number_or("mass_coefficient", 0.0, Range::NonNegative, "1/s")?,
+        stiffness_coefficient: s.number_or(
+            "stiffness_coefficient",
+            0.0,
+            Range::NonNegative,
+            "s",
+        )?,
+    })
+}
+
+fn read_hub(s: &Section) -> Result<HubMotion, ScenarioError> {
+    s.finish(&["motion", "spin_rate", "spin_up_time"])?;
+    match s.choice_or("motion", "free", &["free", "spin_up"])? {
+        "spin_up" => Ok(HubMotion::SpinUp {
+            spin_rate: s.number_required("spin_rate", Range::Finite, "rad/s")?,
+            spin_up_time: s.number_required("spin_up_time", Range::Positive, "s")?,
+        }),
+        _ => {
+            for key in ["spin_rate", "spin_up_time"] {
+                if s.has(key) {
+                    return Err(s.error(key, "applies only to motion = \"spin_up\""));
+                }
+            }
+            Ok(HubMotion::Free)
+        }
+    }
+}
+
+fn read_control(s: &Section) -> Result<Control, ScenarioError> {
+    s.finish(&["torque", "stiffness", "damping", "set_angle"])?;
+    Ok(Control {
+        torque: s.number_or("torque", 0.0, Range::Finite, "N m")?,
+        stiffness: s.number_or("stiffness", 0.0, Range::NonNegative, "N m/rad")?,
+        damping: s.number_or("damping", 0.0, Range::NonNegative, "N m s/rad")?,
+        set_angle: s.number_or("set_angle", 0.0, Range::Finite, "rad")?,
     })
 }
 

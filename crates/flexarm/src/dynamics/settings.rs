@@ -1,0 +1,163 @@
+//! Parameters of the finite motion (plain structs; SI units; validated by
+//! [`crate::scenario`]).
+
+use super::equations::{Damping, Model};
+use crate::friction::Friction;
+use crate::integrate::Method;
+use serde::{Deserialize, Serialize};
+
+/// Where the finite motion's initial velocities come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialState {
+    /// The analytical post-event velocities interpolated onto the nodes (the paper's
+    /// choice): q̇1⁺, ẇ⁺(x_j), ẇ⁺'(x_j) at interior nodes, and q̇6⁺ at the tip node.
+    #[default]
+    Continuous,
+    /// The FE impulsive solution with the same mesh.
+    FiniteElement,
+}
+
+/// Integration and output settings (`[simulation]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SimulationSettings {
+    /// Simulated time after the event, s. Default 10.
+    pub duration: f64,
+    /// Output samples per second (through the dense output), 1/s. Default 500.
+    pub sample_rate: f64,
+    /// Integrator: DOPRI5 or DOP853 (default).
+    pub method: Method,
+    /// Relative tolerance. Default 1e-8.
+    pub rtol: f64,
+    /// Absolute tolerance (units of the state: m, rad, m/s, rad/s). Default 1e-10.
+    pub atol: f64,
+    /// Kinetic-energy model. Default `linear`.
+    pub model: Model,
+    /// Initial velocities. Default `continuous`.
+    pub initial_state: InitialState,
+    /// Largest step, s (None: the whole span).
+    pub max_step: Option<f64>,
+}
+
+impl Default for SimulationSettings {
+    fn default() -> Self {
+        Self {
+            duration: 10.0,
+            sample_rate: 500.0,
+            method: Method::Dop853,
+            rtol: 1e-8,
+            atol: 1e-10,
+            model: Model::Linear,
+            initial_state: InitialState::Continuous,
+            max_step: None,
+        }
+    }
+}
+
+/// How the hub moves (`[hub]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub enum HubMotion {
+    /// Free to turn under friction and control torques (the default).
+    #[default]
+    Free,
+    /// Prescribed spin-up of Kane, Ryan & Banerjee (1987): θ(t) = (Ω/T)[t²/2 +
+    /// (T/2π)²(cos(2πt/T) − 1)] for t ≤ T, then Ω(t − T/2). The joint equation then gives
+    /// the driving torque. The impulsive event sees the hub held.
+    SpinUp {
+        /// Final spin rate Ω, rad/s.
+        spin_rate: f64,
+        /// Spin-up time T, s (> 0).
+        spin_up_time: f64,
+    },
+}
+
+impl HubMotion {
+    /// (θ, θ̇, θ̈) at time t for a prescribed motion (None for a free hub).
+    pub fn prescribed(&self, t: f64) -> Option<(f64, f64, f64)> {
+        match *self {
+            HubMotion::Free => None,
+            HubMotion::SpinUp {
+                spin_rate: w,
+                spin_up_time: tt,
+            } => Some(if t <= tt {
+                let k = 2.0 * std::f64::consts::PI / tt;
+                (
+                    w / tt * (t * t / 2.0 + ((k * t).cos() - 1.0) / (k * k)),
+                    w / tt * (t - (k * t).sin() / k),
+                    w / tt * (1.0 - (k * t).cos()),
+                )
+            } else {
+                (w * (t - tt / 2.0), w, 0.0)
+            }),
+        }
+    }
+
+    /// Time at which the prescribed acceleration changes law, s (restart there).
+    pub fn switch_time(&self) -> Option<f64> {
+        match *self {
+            HubMotion::Free => None,
+            HubMotion::SpinUp { spin_up_time, .. } => Some(spin_up_time),
+        }
+    }
+}
+
+/// A motor torque on the hub (`[control]`): τ = torque + stiffness·(set_angle − q1) −
+/// damping·q̇1 (a constant torque, a PD law, or both).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Control {
+    /// Constant torque, N m.
+    pub torque: f64,
+    /// Proportional gain, N m/rad.
+    pub stiffness: f64,
+    /// Derivative gain, N m s/rad.
+    pub damping: f64,
+    /// Set angle of the PD law, rad.
+    pub set_angle: f64,
+}
+
+impl Control {
+    /// The control torque at joint angle q1 and rate q̇1, N m.
+    pub fn torque(&self, q1: f64, q1dot: f64) -> f64 {
+        self.torque + self.stiffness * (self.set_angle - q1) - self.damping * q1dot
+    }
+}
+
+/// Everything about the finite motion in a scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct FiniteMotion {
+    /// Integration and output.
+    pub settings: SimulationSettings,
+    /// Joint friction (None: frictionless joint).
+    pub friction: Option<Friction>,
+    /// Rayleigh damping (None: undamped link).
+    pub damping: Option<Damping>,
+    /// Hub motion.
+    pub hub: HubMotion,
+    /// Motor torque (None: no motor torque).
+    pub control: Option<Control>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spin_up_profile_is_smooth_and_matches_its_derivatives() {
+        let hub = HubMotion::SpinUp {
+            spin_rate: 6.0,
+            spin_up_time: 15.0,
+        };
+        let h = 1e-5;
+        for t in [0.0, 1.0, 7.5, 14.9, 15.0, 20.0] {
+            let (a, b, c) = hub.prescribed(t).unwrap();
+            let (ap, bp, _) = hub.prescribed(t + h).unwrap();
+            let (am, bm, _) = hub.prescribed((t - h).max(0.0)).unwrap();
+            let span = if t == 0.0 { h } else { 2.0 * h };
+            assert!(((ap - am) / span - b).abs() < 1e-4, "θ' at {t}");
+            assert!(((bp - bm) / span - c).abs() < 1e-4, "θ'' at {t}");
+            assert!(a.is_finite());
+        }
+        let (theta, rate, acc) = hub.prescribed(15.0).unwrap();
+        assert!((theta - 45.0).abs() < 1e-12 && (rate - 6.0).abs() < 1e-12 && acc.abs() < 1e-12);
+    }
+}

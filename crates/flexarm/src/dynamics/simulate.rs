@@ -1,0 +1,634 @@
+//! The finite-motion driver: initial state from the impulsive solution, the joint's
+//! stick–slip state machine, event location and restarts, fixed-rate sampling through
+//! the dense output, and the run's diagnostics.
+//!
+//! State vector y = (q, v, W, A): q = (q1, d) and v = (q̇1, ḋ) in the paper's
+//! coordinates (n = 2N + 1 each), then two quadratures: W = ∫(τ_hub q̇1 − ḋᵀCḋ) dt, the
+//! work of the hub torque minus the damping loss, and A = ∫τ_hub dt, the angular
+//! impulse of the hub torque. They make two exact balances available as diagnostics of
+//! the integration: E(t) − W(t) = E(0) and H(t) − A(t) = H(0), for every model and with
+//! friction, damping and control on (a stick reset adds its own impulse and energy
+//! change to A and W).
+//!
+//! Joint modes (when `[friction]` is given): `Slip(±1)` with Coulomb + viscous torque,
+//! events g₀ = s·q̇1 − Δ and g₁ = s·q̇1 (falling): the rate enters the band or reverses;
+//! `Stick` with q̈1 = 0, event g₀ = |τ_hold| − τ_s (rising): breakaway. On entering the
+//! band the residual rate is removed by a friction impulse (a [`ArmEquations::hub_velocity_reset`]);
+//! each switch restarts the integrator at the located event, so the step-size control
+//! never has to grind through a discontinuity of the right-hand side. A prescribed hub
+//! motion restarts at its switch time (end of the spin-up).
+
+use super::equations::{ArmEquations, Hub, HubResult, Model};
+use super::settings::{Control, FiniteMotion, HubMotion, InitialState};
+use crate::beam::BandedError;
+use crate::friction::{Friction, JointMode};
+use crate::impulse::{Contact, ImpulseError, ImpulseProblem, Outcome, solve_continuous, solve_fe};
+use crate::integrate::{
+    Direction, IntegrateError, Method, OdeSystem, Options, SampleClock, Stepper, Stop,
+};
+use crate::model::{ObjectInertia, to_inertial};
+use serde::Serialize;
+use std::time::Instant;
+use thiserror::Error;
+
+/// Largest number of joint-mode switches in one run before it is declared chattering.
+pub const MAX_SWITCHES: usize = 1_000_000;
+
+/// Errors that prevent a simulation from starting.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SimulationError {
+    /// The impulsive event could not be solved.
+    #[error("impulsive event: {0}")]
+    Impulse(#[from] ImpulseError),
+    /// The mass matrix could not be factorized.
+    #[error("mass matrix: {0}")]
+    Banded(#[from] BandedError),
+    /// The integrator refused its options.
+    #[error("integrator: {0}")]
+    Integrate(#[from] IntegrateError),
+    /// The scenario cannot be simulated.
+    #[error("{0}")]
+    Unsupported(String),
+}
+
+/// One output sample (SI units).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time after the event, s.
+    pub t: f64,
+    /// Joint angle q1, rad.
+    pub joint_angle: f64,
+    /// Joint rate q̇1, rad/s.
+    pub joint_rate: f64,
+    /// Tip deflection q6 (rotating frame), m.
+    pub tip_deflection: f64,
+    /// Tip deflection rate q̇6, m/s.
+    pub tip_rate: f64,
+    /// Kinetic energy of arm (and free object), J.
+    pub kinetic_energy: f64,
+    /// Strain energy of the link, J.
+    pub strain_energy: f64,
+    /// Angular momentum about the joint (arm's p1 plus free object), kg m²/s.
+    pub angular_momentum: f64,
+    /// Friction torque on the hub, N m.
+    pub friction_torque: f64,
+    /// Motor torque on the hub (control law, or the torque driving a prescribed motion), N m.
+    pub motor_torque: f64,
+    /// True while the joint is stuck.
+    pub stuck: bool,
+    /// Root bending moment M(0) = EI w''(0), from the hub's equilibrium J_r q̈1 = τ + M(0), N m.
+    pub root_moment: f64,
+    /// Transverse force of the link on the tip mass (its mass × transverse acceleration), N.
+    pub tip_shear: f64,
+    /// Object position (inertial), m: carried by the tip after a capture, in free flight otherwise.
+    pub object_position: [f64; 2],
+    /// E(t) − W(t) − E(0), J: zero up to integration error.
+    pub energy_balance: f64,
+    /// H(t) − A(t) − H(0), kg m²/s: zero up to integration error.
+    pub momentum_balance: f64,
+}
+
+/// Where and why a run stopped early.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Failure {
+    /// Time reached, s.
+    pub time: f64,
+    /// Reason.
+    pub reason: String,
+}
+
+/// Statistics and extremes of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Integrator.
+    pub integrator: &'static str,
+    /// Kinetic-energy model.
+    pub model: Model,
+    /// Number of elements.
+    pub elements: usize,
+    /// Tip mass during the motion, kg.
+    pub tip_mass: f64,
+    /// Accepted steps.
+    pub accepted_steps: u64,
+    /// Rejected steps.
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations (including event checks).
+    pub rhs_evaluations: u64,
+    /// Wall time of the integration, s.
+    pub wall_time_s: f64,
+    /// Number of samples written.
+    pub samples: usize,
+    /// Time reached, s.
+    pub final_time: f64,
+    /// Post-event joint rate used as initial value, rad/s.
+    pub initial_joint_rate: f64,
+    /// Post-event tip rate used as initial value, m/s.
+    pub initial_tip_rate: f64,
+    /// max |q6|, m.
+    pub peak_tip_deflection: f64,
+    /// max |M(0)|, N m.
+    pub peak_root_moment: f64,
+    /// max |tip shear|, N.
+    pub peak_tip_shear: f64,
+    /// Final joint angle, rad.
+    pub final_joint_angle: f64,
+    /// Final joint rate, rad/s.
+    pub final_joint_rate: f64,
+    /// Time of the last stick if the joint ends the run stuck, s.
+    pub settle_time: Option<f64>,
+    /// Number of stick/slip transitions.
+    pub stick_slip_switches: usize,
+    /// Number of stick resets (band entries).
+    pub stick_resets: usize,
+    /// Sum of |reset impulse|, N m s.
+    pub reset_impulse_total: f64,
+    /// E(0), J.
+    pub initial_energy: f64,
+    /// E at the end, J.
+    pub final_energy: f64,
+    /// max |E − E(0)| / E(0): the drift (meaningful without friction, damping, control).
+    pub energy_drift: f64,
+    /// max |E − W − E(0)| / E(0): the integration error of the energy balance.
+    pub energy_balance_error: f64,
+    /// H(0), kg m²/s.
+    pub initial_angular_momentum: f64,
+    /// max |H − H(0)| / |H|max: the drift (meaningful without hub torques).
+    pub momentum_drift: f64,
+    /// max |H − A − H(0)| / |H|max: the integration error of the momentum balance.
+    pub momentum_balance_error: f64,
+    /// Set when the integration stopped before the end.
+    pub failure: Option<Failure>,
+}
+
+/// The samples and summary of a run (possibly cut short: see `summary.failure`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimulationRun {
+    /// Samples at the scenario's sample rate.
+    pub samples: Vec<Sample>,
+    /// Statistics.
+    pub summary: Summary,
+}
+
+/// The joint's state in the right-hand side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Joint {
+    /// No friction: the hub turns freely under the control torque.
+    Free,
+    /// Karnopp mode.
+    Friction(JointMode),
+    /// Prescribed motion.
+    Driven,
+}
+
+/// The arm as an ODE system.
+struct ArmSystem {
+    eq: ArmEquations,
+    n: usize,
+    friction: Option<Friction>,
+    control: Option<Control>,
+    hub: HubMotion,
+    joint: Joint,
+    acc: Vec<f64>,
+}
+
+/// Torques and accelerations at one state.
+#[derive(Debug, Clone, Copy)]
+struct Evaluation {
+    result: HubResult,
+    friction: f64,
+    motor: f64,
+}
+
+impl ArmSystem {
+    fn control_torque(&self, q1: f64, q1dot: f64) -> f64 {
+        self.control.map_or(0.0, |c| c.torque(q1, q1dot))
+    }
+
+    /// Accelerations into `self.acc` and the torques, in joint mode `joint`.
+    fn evaluate(&mut self, t: f64, y: &[f64], joint: Joint) -> Evaluation {
+        let n = self.n;
+        let (q, v) = (&y[..n], &y[n..2 * n]);
+        let motor = self.control_torque(q[0], v[0]);
+        let (hub, slip) = match joint {
+            Joint::Free => (Hub::Torque(motor), 0.0),
+            Joint::Driven => {
+                let (_, _, acc) = self.hub.prescribed(t).unwrap_or((0.0, 0.0, 0.0));
+                (Hub::Acceleration(acc), 0.0)
+            }
+            Joint::Friction(JointMode::Stick) => (Hub::Acceleration(0.0), 0.0),
+            Joint::Friction(JointMode::Slip(s)) => {
+                let f = self.friction.map_or(0.0, |f| f.slip_torque(s, v[0]));
+                (Hub::Torque(motor + f), f)
+            }
+        };
+        let result = self.eq.accelerations(q, v, hub, &mut self.acc);
+        let (friction, motor) = match joint {
+            Joint::Driven => (0.0, result.torque),
+            Joint::Friction(JointMode::Stick) => (result.torque - motor, motor),
+            _ => (slip, motor),
+        };
+        Evaluation {
+            result,
+            friction,
+            motor,
+        }
+    }
+
+    /// The friction torque that would hold the joint at this state, N m.
+    fn holding_torque(&mut self, t: f64, y: &[f64]) -> f64 {
+        self.evaluate(t, y, Joint::Friction(JointMode::Stick))
+            .friction
+    }
+}
+
+impl OdeSystem for ArmSystem {
+    fn dim(&self) -> usize {
+        2 * self.n + 2
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        let n = self.n;
+        let e = self.evaluate(t, y, self.joint);
+        dydt[..n].copy_from_slice(&y[n..2 * n]);
+        dydt[n..2 * n].copy_from_slice(&self.acc);
+        let q1dot = y[n];
+        dydt[2 * n] = e.result.torque * q1dot - e.result.damping_power;
+        dydt[2 * n + 1] = e.result.torque;
+    }
+
+    fn event_count(&self) -> usize {
+        3
+    }
+
+    fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
+        g.fill(1.0);
+        let q1dot = y[self.n];
+        match (self.joint, self.friction) {
+            (Joint::Friction(JointMode::Slip(s)), Some(f)) => {
+                g[0] = s as f64 * q1dot - f.stick_band;
+                g[1] = s as f64 * q1dot;
+            }
+            (Joint::Friction(JointMode::Stick), Some(f)) => {
+                g[0] = self.holding_torque(t, y).abs() - f.static_torque;
+            }
+            _ => {}
+        }
+        if let Some(ts) = self.hub.switch_time() {
+            g[2] = t - ts;
+        }
+    }
+
+    fn event_direction(&self, index: usize) -> Direction {
+        match (index, self.joint) {
+            (2, _) => Direction::Rising,
+            (_, Joint::Friction(JointMode::Stick)) => Direction::Rising,
+            _ => Direction::Falling,
+        }
+    }
+}
+
+/// The event solved for the finite motion's initial velocities, and the arm after it.
+struct Start {
+    outcome: Outcome,
+    /// Velocities v (paper's coordinates) at t = 0⁺.
+    velocities: Vec<f64>,
+    /// Tip mass during the motion, kg.
+    tip_mass: f64,
+    /// Free-flying object: (mass, position at t = 0, velocity), inertial.
+    object: Option<(f64, [f64; 2], [f64; 2])>,
+}
+
+fn start(
+    problem: &ImpulseProblem,
+    motion: &FiniteMotion,
+    eq_mesh: &crate::beam::Mesh,
+) -> Result<Start, SimulationError> {
+    // A driven hub is held during the event: it cannot take a velocity jump.
+    let mut p = problem.clone();
+    if motion.hub != HubMotion::Free {
+        p.arm.hub_inertia = 1e20 * p.arm.rigid_inertia().max(1.0);
+    }
+    let elements = eq_mesh.elements;
+    let (outcome, mut velocities) = match motion.settings.initial_state {
+        InitialState::FiniteElement => {
+            let s = solve_fe(&p, elements)?;
+            (s.outcome, s.velocities)
+        }
+        InitialState::Continuous => {
+            let s = solve_continuous(&p)?;
+            // Interior nodes from ẇ⁺(x); the tip node takes the tip's own rate q̇6⁺.
+            let mut v = eq_mesh.interpolate(&s.deflection_rate);
+            v[0] = s.outcome.joint_rate;
+            v[eq_mesh.tip()] = s.outcome.tip_rate;
+            (s.outcome, v)
+        }
+    };
+    if let Some((_, rate, _)) = motion.hub.prescribed(0.0) {
+        velocities[0] = rate;
+    }
+    let l = problem.arm.length;
+    let q6 = problem.state.deflection.eval(l);
+    let q1 = problem.state.joint_angle;
+    let tip_position = to_inertial(q1, [l, q6]);
+    let (tip_mass, object) = match (problem.event.contact, problem.object.inertia) {
+        (Contact::Capture, ObjectInertia::Mass(m)) => (problem.arm.tip_mass + m, None),
+        (Contact::Capture, ObjectInertia::Fixed) => {
+            return Err(SimulationError::Unsupported(
+                "the finite motion after capturing a fixed object (the arm welded to a wall) is not modelled".into(),
+            ));
+        }
+        (_, ObjectInertia::Mass(m)) => (
+            problem.arm.tip_mass,
+            Some((m, tip_position, outcome.object_velocity)),
+        ),
+        (_, ObjectInertia::Fixed) => (problem.arm.tip_mass, None),
+    };
+    Ok(Start {
+        outcome,
+        velocities,
+        tip_mass,
+        object,
+    })
+}
+
+/// Runs the finite motion of `problem` with `elements` elements and the `motion`
+/// settings. `progress` is called with the time reached (s) as the run advances.
+/// An integration failure does not lose the samples computed so far: it is reported in
+/// `summary.failure`.
+pub fn simulate(
+    problem: &ImpulseProblem,
+    elements: usize,
+    motion: &FiniteMotion,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SimulationRun, SimulationError> {
+    let settings = motion.settings;
+    let mesh = crate::beam::Mesh::new(problem.arm.length, elements.max(1));
+    let st = start(problem, motion, &mesh)?;
+    let eq = ArmEquations::new(
+        &problem.arm,
+        st.tip_mass,
+        elements,
+        settings.model,
+        motion.damping,
+    )?;
+    let n = eq.dofs();
+    let mut sys = ArmSystem {
+        eq,
+        n,
+        friction: motion.friction,
+        control: motion.control,
+        hub: motion.hub,
+        joint: if motion.hub != HubMotion::Free {
+            Joint::Driven
+        } else if motion.friction.is_some() {
+            Joint::Friction(JointMode::Stick)
+        } else {
+            Joint::Free
+        },
+        acc: vec![0.0; n],
+    };
+
+    // y0 = (q, v, W = 0, A = 0).
+    let mut y = vec![0.0; 2 * n + 2];
+    let q = mesh.interpolate(&problem.state.deflection);
+    y[..n].copy_from_slice(&q);
+    y[0] = problem.state.joint_angle;
+    y[n..2 * n].copy_from_slice(&st.velocities);
+
+    let mut resets = 0usize;
+    let mut reset_total = 0.0;
+    let mut switches = 0usize;
+    let mut settle: Option<f64> = None;
+
+    // Initial joint mode.
+    if let (Joint::Friction(_), Some(f)) = (sys.joint, motion.friction) {
+        if y[n].abs() < f.stick_band {
+            let (i, _) = reset_hub(&mut sys, &mut y);
+            if i != 0.0 {
+                resets += 1;
+                reset_total += i.abs();
+            }
+            let hold = sys.holding_torque(0.0, &y);
+            sys.joint = Joint::Friction(f.mode_for(0.0, hold));
+        } else {
+            sys.joint = Joint::Friction(f.mode_for(y[n], 0.0));
+        }
+        if sys.joint == Joint::Friction(JointMode::Stick) {
+            settle = Some(0.0);
+        }
+    }
+
+    let energy0 = energy(&mut sys, &y, &st);
+    let momentum0 = momentum(&mut sys, &y, &st);
+
+    let options = Options {
+        max_step: settings.max_step,
+        max_steps: 500_000_000,
+        ..match settings.method {
+            Method::Dopri5 => Options::dopri5(settings.rtol, settings.atol),
+            Method::Dop853 => Options::dop853(settings.rtol, settings.atol),
+        }
+    };
+    let clock_start = Instant::now();
+    let mut stepper = Stepper::new(options, &mut sys, 0.0, &y, settings.duration)?;
+    let mut clock = SampleClock::new(0.0, 1.0 / settings.sample_rate, settings.duration)?;
+    let mut samples: Vec<Sample> =
+        Vec::with_capacity((settings.duration * settings.sample_rate) as usize + 2);
+    let mut raw: Vec<(f64, Vec<f64>)> = Vec::new();
+    let mut failure = None;
+
+    loop {
+        raw.clear();
+        let stop = stepper.advance(&mut sys, &mut clock, &mut |t, yy| {
+            raw.push((t, yy.to_vec()))
+        });
+        for (t, yy) in &raw {
+            samples.push(sample(&mut sys, *t, yy, &st, energy0, momentum0));
+        }
+        progress(stepper.time());
+        match stop {
+            Ok(Stop::Finished) => break,
+            Ok(Stop::Event { index, time, .. }) => {
+                let mut ye = stepper.state().to_vec();
+                if index != 2 {
+                    let f = motion.friction.expect("friction events need friction");
+                    switches += 1;
+                    if switches > MAX_SWITCHES {
+                        failure = Some(Failure {
+                            time,
+                            reason: format!(
+                                "more than {MAX_SWITCHES} stick/slip switches (chattering)"
+                            ),
+                        });
+                        break;
+                    }
+                    match sys.joint {
+                        Joint::Friction(JointMode::Slip(_)) => {
+                            let (i, _) = reset_hub(&mut sys, &mut ye);
+                            resets += 1;
+                            reset_total += i.abs();
+                            let hold = sys.holding_torque(time, &ye);
+                            sys.joint = Joint::Friction(f.mode_for(0.0, hold));
+                        }
+                        _ => {
+                            let hold = sys.holding_torque(time, &ye);
+                            sys.joint =
+                                Joint::Friction(JointMode::Slip(if hold < 0.0 { 1 } else { -1 }));
+                        }
+                    }
+                    settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
+                }
+                if let Err(e) = stepper.restart(&mut sys, time, &ye) {
+                    failure = Some(Failure {
+                        time,
+                        reason: e.to_string(),
+                    });
+                    break;
+                }
+            }
+            Err(e) => {
+                failure = Some(Failure {
+                    time: stepper.time(),
+                    reason: e.to_string(),
+                });
+                break;
+            }
+        }
+    }
+    let wall = clock_start.elapsed().as_secs_f64();
+    let stats = stepper.stats();
+    let last = samples.last().copied();
+    let max_abs = |f: fn(&Sample) -> f64| samples.iter().map(f).fold(0.0f64, |m, v| m.max(v.abs()));
+    let e_scale = energy0
+        .abs()
+        .max(max_abs(|s| s.kinetic_energy + s.strain_energy))
+        .max(f64::MIN_POSITIVE);
+    let h_scale = max_abs(|s| s.angular_momentum).max(f64::MIN_POSITIVE);
+    let summary = Summary {
+        integrator: match settings.method {
+            Method::Dopri5 => "dopri5",
+            Method::Dop853 => "dop853",
+        },
+        model: settings.model,
+        elements,
+        tip_mass: st.tip_mass,
+        accepted_steps: stats.accepted,
+        rejected_steps: stats.rejected,
+        rhs_evaluations: stats.evaluations,
+        wall_time_s: wall,
+        samples: samples.len(),
+        final_time: last.map_or(0.0, |s| s.t).max(if failure.is_none() {
+            settings.duration
+        } else {
+            0.0
+        }),
+        initial_joint_rate: st.outcome.joint_rate,
+        initial_tip_rate: st.outcome.tip_rate,
+        peak_tip_deflection: max_abs(|s| s.tip_deflection),
+        peak_root_moment: max_abs(|s| s.root_moment),
+        peak_tip_shear: max_abs(|s| s.tip_shear),
+        final_joint_angle: last.map_or(problem.state.joint_angle, |s| s.joint_angle),
+        final_joint_rate: last.map_or(0.0, |s| s.joint_rate),
+        settle_time: if matches!(sys.joint, Joint::Friction(JointMode::Stick)) {
+            settle
+        } else {
+            None
+        },
+        stick_slip_switches: switches,
+        stick_resets: resets,
+        reset_impulse_total: reset_total,
+        initial_energy: energy0,
+        final_energy: last.map_or(energy0, |s| s.kinetic_energy + s.strain_energy),
+        energy_drift: samples
+            .iter()
+            .map(|s| (s.kinetic_energy + s.strain_energy - energy0).abs())
+            .fold(0.0, f64::max)
+            / e_scale,
+        energy_balance_error: max_abs(|s| s.energy_balance) / e_scale,
+        initial_angular_momentum: momentum0,
+        momentum_drift: samples
+            .iter()
+            .map(|s| (s.angular_momentum - momentum0).abs())
+            .fold(0.0, f64::max)
+            / h_scale,
+        momentum_balance_error: max_abs(|s| s.momentum_balance) / h_scale,
+        failure,
+    };
+    Ok(SimulationRun { samples, summary })
+}
+
+/// Removes the residual joint rate with a friction impulse; books the impulse and the
+/// energy change into the A and W quadratures. Returns (impulse N m s, ΔE J).
+fn reset_hub(sys: &mut ArmSystem, y: &mut [f64]) -> (f64, f64) {
+    let n = sys.n;
+    if y[n] == 0.0 {
+        return (0.0, 0.0);
+    }
+    let (q, rest) = y.split_at_mut(n);
+    let v = &mut rest[..n];
+    let before = sys.eq.kinetic_energy(q, v);
+    let impulse = sys.eq.hub_velocity_reset(q, v, 0.0);
+    let after = sys.eq.kinetic_energy(q, v);
+    y[2 * n] += after - before;
+    y[2 * n + 1] += impulse;
+    (impulse, after - before)
+}
+
+fn object_energy(st: &Start) -> f64 {
+    st.object
+        .map_or(0.0, |(m, _, v)| 0.5 * m * (v[0] * v[0] + v[1] * v[1]))
+}
+
+fn object_momentum(st: &Start) -> f64 {
+    // r × v is constant in free flight (no force, fixed origin).
+    st.object
+        .map_or(0.0, |(m, r, v)| m * (r[0] * v[1] - r[1] * v[0]))
+}
+
+fn energy(sys: &mut ArmSystem, y: &[f64], st: &Start) -> f64 {
+    let n = sys.n;
+    sys.eq.kinetic_energy(&y[..n], &y[n..2 * n]) + sys.eq.strain_energy(&y[..n]) + object_energy(st)
+}
+
+fn momentum(sys: &mut ArmSystem, y: &[f64], st: &Start) -> f64 {
+    let n = sys.n;
+    sys.eq.angular_momentum(&y[..n], &y[n..2 * n]) + object_momentum(st)
+}
+
+fn sample(sys: &mut ArmSystem, t: f64, y: &[f64], st: &Start, e0: f64, h0: f64) -> Sample {
+    let n = sys.n;
+    let tip = sys.eq.mesh().tip();
+    let l = sys.eq.mesh().length;
+    let ev = sys.evaluate(t, y, sys.joint);
+    let (q, v) = (&y[..n], &y[n..2 * n]);
+    let kinetic = sys.eq.kinetic_energy(q, v) + object_energy(st);
+    let strain = sys.eq.strain_energy(q);
+    let h = momentum(sys, y, st);
+    let q1dot = v[0];
+    let mut a_tip = l * ev.result.joint_acceleration + sys.acc[tip];
+    if sys.eq.model() != Model::Linear {
+        a_tip -= q1dot * q1dot * q[tip];
+    }
+    let object_position = match st.object {
+        Some((_, r, vo)) => [r[0] + vo[0] * t, r[1] + vo[1] * t],
+        None => to_inertial(q[0], [l, q[tip]]),
+    };
+    Sample {
+        t,
+        joint_angle: q[0],
+        joint_rate: q1dot,
+        tip_deflection: q[tip],
+        tip_rate: v[tip],
+        kinetic_energy: kinetic,
+        strain_energy: strain,
+        angular_momentum: h,
+        friction_torque: ev.friction,
+        motor_torque: ev.motor,
+        stuck: sys.joint == Joint::Friction(JointMode::Stick),
+        root_moment: sys.eq.hub_inertia() * ev.result.joint_acceleration - ev.result.torque,
+        tip_shear: sys.eq.tip_mass() * a_tip,
+        object_position,
+        energy_balance: kinetic + strain - y[2 * n] - e0,
+        momentum_balance: h - y[2 * n + 1] - h0,
+    }
+}
