@@ -268,37 +268,42 @@ impl ArmEquations {
         // Hub generalized force Q₀ = τ − 2 q̇1 dᵀA ḋ, then F₀ = Q₀ − rᵀQ_e.
         let gyro = -2.0 * q1dot * w.ad.iter().zip(&w.dd).map(|(a, b)| a * b).sum::<f64>();
         let r_dot_qe: f64 = (1..n).map(|i| self.rigid[i] * w.f[i]).sum();
-        let given = match hub {
-            Hub::Torque(t) => t,
+        // With a prescribed q̈1, any e₀ component of F is absorbed by the unknown torque:
+        // leave it out of the solve (it can be huge when dᵀA ḋ is) and add it to τ after.
+        let f0 = gyro - r_dot_qe;
+        w.f[0] = match hub {
+            Hub::Torque(t) => t + f0,
             Hub::Acceleration(_) => 0.0,
         };
-        w.f[0] = given + gyro - r_dot_qe;
 
-        // a = M⁻¹F by Sherman–Morrison on M₀ + δ e₀e₀ᵀ.
+        // a = M⁻¹F with M = M₀ + δ e₀e₀ᵀ.
         acc.copy_from_slice(&w.f);
         self.factor.solve_in_place(acc);
         let z0 = self.z[0];
-        let scale = delta * acc[0] / (1.0 + delta * z0);
-        for i in 0..n {
-            acc[i] -= scale * self.z[i];
-        }
         let result = match hub {
-            Hub::Torque(t) => HubResult {
-                torque: t,
-                joint_acceleration: acc[0],
-                damping_power,
-            },
+            Hub::Torque(t) => {
+                // Sherman–Morrison.
+                let scale = delta * acc[0] / (1.0 + delta * z0);
+                for i in 0..n {
+                    acc[i] -= scale * self.z[i];
+                }
+                HubResult {
+                    torque: t,
+                    joint_acceleration: acc[0],
+                    damping_power,
+                }
+            }
             Hub::Acceleration(alpha) => {
-                // M⁻¹e₀ = z/(1 + δ z₀); add τ* M⁻¹e₀ so that a₀ = α.
-                let m_inv_e0 = z0 / (1.0 + delta * z0);
-                let tau = (alpha - acc[0]) / m_inv_e0;
-                let s = tau / (1.0 + delta * z0);
+                // (M₀ + δe₀e₀ᵀ) a = F + τ e₀ with a₀ = α is M₀ a = F_e + s e₀ with
+                // s = F₀ + τ − δα: solved with M₀ alone (no cancellation however large δ
+                // grows), then τ = s − F₀ + δα.
+                let s = (alpha - acc[0]) / z0;
                 for i in 0..n {
                     acc[i] += s * self.z[i];
                 }
                 acc[0] = alpha;
                 HubResult {
-                    torque: tau,
+                    torque: s - f0 + delta * alpha,
                     joint_acceleration: alpha,
                     damping_power,
                 }
