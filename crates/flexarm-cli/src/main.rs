@@ -46,6 +46,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Natural frequencies and mode shapes after the event: exact and finite-element side by side.
+    Modes(commands::modes::ModesArgs),
 }
 
 fn run() -> anyhow::Result<()> {
@@ -61,6 +63,7 @@ fn run() -> anyhow::Result<()> {
             elements,
             json,
         } => commands::convergence::run(scenario.as_deref(), &elements, json),
+        Command::Modes(args) => commands::modes::run(&args),
     }
 }
 

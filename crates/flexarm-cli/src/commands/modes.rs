@@ -1,0 +1,338 @@
+//! `flexarm modes`: natural frequencies of the arm after the scenario's event, exact
+//! (continuous beam) and finite-element side by side, with errors and observed orders;
+//! optionally the spinning arm and mode-shape plots.
+
+use super::{check_elements, load_scenario};
+use crate::format::{num, opt, table};
+use crate::plot::{Chart, Series, write_png_and_svg};
+use anyhow::{Context, Result, bail};
+use flexarm::impulse::Contact;
+use flexarm::impulse::convergence::observed_order;
+use flexarm::modes::{
+    FeModes, FeProblem, ModalBeam, Root, fe_modes, mode_shape, natural_frequencies,
+    rotating_frequencies,
+};
+use flexarm::scenario::Scenario;
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+
+/// Arguments of `flexarm modes`.
+#[derive(Debug, clap::Args)]
+pub struct ModesArgs {
+    /// Scenario file (TOML); the paper's experiment when omitted.
+    scenario: Option<PathBuf>,
+    /// Number of finite elements (overrides discretization.elements; at most 1000, the dense
+    /// eigen-solver's limit).
+    #[arg(long)]
+    elements: Option<usize>,
+    /// Number of modes per problem.
+    #[arg(long, default_value_t = 5)]
+    count: usize,
+    /// Print one JSON object instead of tables.
+    #[arg(long)]
+    json: bool,
+    /// The arm before the event: only the end effector at the tip, even after a capture.
+    #[arg(long)]
+    without_object: bool,
+    /// Also the in-plane modes of the arm spinning steadily at OMEGA rad/s, hub driven
+    /// (rotating frame, centrifugal stiffening).
+    #[arg(long, value_name = "OMEGA", allow_negative_numbers = true)]
+    spin_rate: Option<f64>,
+    /// Write the mode-shape plots mode-shapes-locked.{png,svg} and mode-shapes-free.{png,svg}
+    /// into DIR (no plots without it).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// Errors at or below this are the exact frequencies' own rounding: no order from them.
+const ROUND_OFF: f64 = 1e-13;
+
+/// One eigenproblem: exact and FE frequencies, errors and orders.
+struct Comparison {
+    exact: Vec<f64>,
+    fe: FeModes,
+    errors: Vec<f64>,
+    orders: Vec<Option<f64>>,
+}
+
+impl Comparison {
+    fn json(&self) -> Value {
+        json!({
+            "continuous": self.exact,
+            "finite_element": self.fe.frequencies_hz(),
+            "relative_error": self.errors,
+            "order": self.orders,
+        })
+    }
+
+    fn rows(&self) -> Vec<Vec<String>> {
+        let fe = self.fe.frequencies_hz();
+        (0..self.exact.len())
+            .map(|i| {
+                vec![
+                    (i + 1).to_string(),
+                    num(self.exact[i], 10),
+                    num(fe[i], 10),
+                    num(self.errors[i], 3),
+                    opt(self.orders[i], 3),
+                ]
+            })
+            .collect()
+    }
+}
+
+/// The tip mass carried after the event (or before it, `without_object`), kg.
+fn tip_mass(scenario: &Scenario, without_object: bool) -> Result<(f64, bool)> {
+    let problem = &scenario.problem;
+    let end_effector = problem.arm.tip_mass;
+    if without_object || !matches!(problem.event.contact, Contact::Capture) {
+        return Ok((end_effector, false));
+    }
+    match problem.object.mass() {
+        Some(m) => Ok((end_effector + m, true)),
+        None => bail!(
+            "{}: the arm captures a fixed environment, so its tip is held after the event \
+             (a boundary condition `modes` does not model); use --without-object for the free arm",
+            scenario.source_name
+        ),
+    }
+}
+
+/// FE frequencies at `n` and `n/2` elements against the exact ones.
+fn compare(
+    beam: &ModalBeam,
+    problem: FeProblem,
+    exact: Vec<f64>,
+    n: usize,
+    count: usize,
+) -> Result<Comparison> {
+    let fe = fe_modes(beam, problem, n, count)?;
+    let f = fe.frequencies_hz();
+    let errors: Vec<f64> = f.iter().zip(&exact).map(|(a, b)| (a - b) / b).collect();
+    let half = n / 2;
+    let coarse = if half >= 1 {
+        Some(fe_modes(beam, problem, half, count.min(2 * half))?.frequencies_hz())
+    } else {
+        None
+    };
+    let orders = (0..count)
+        .map(|i| {
+            let coarse = coarse.as_ref()?.get(i)?;
+            if errors[i].abs() <= ROUND_OFF {
+                return None;
+            }
+            observed_order(half, (coarse - exact[i]) / exact[i], n, errors[i])
+        })
+        .collect();
+    Ok(Comparison {
+        exact,
+        fe,
+        errors,
+        orders,
+    })
+}
+
+/// Runs the command.
+pub fn run(args: &ModesArgs) -> Result<()> {
+    if args.count == 0 {
+        bail!("--count 0: give at least one mode");
+    }
+    if let Some(omega) = args.spin_rate {
+        if !(omega.is_finite() && omega >= 0.0) {
+            bail!("--spin-rate {omega}: must be a finite, non-negative spin rate in rad/s");
+        }
+    }
+    let scenario = load_scenario(args.scenario.as_deref())?;
+    let n = check_elements(args.elements.unwrap_or(scenario.elements))?;
+    let (tip_mass, carried) = tip_mass(&scenario, args.without_object)?;
+    let arm = &scenario.problem.arm;
+    let beam = ModalBeam {
+        length: arm.length,
+        linear_density: arm.linear_density,
+        flexural_rigidity: arm.flexural_rigidity(),
+        hub_inertia: arm.hub_inertia,
+        tip_mass,
+    };
+    let source = &scenario.source_name;
+    let count = args.count;
+    let exact = |root: Root| {
+        natural_frequencies(&beam, root, count)
+            .with_context(|| format!("{source}: exact {root:?} frequencies"))
+    };
+    let locked = compare(&beam, FeProblem::Locked, exact(Root::Locked)?, n, count)
+        .with_context(|| format!("{source}: joint-locked FE modes"))?;
+    let free = compare(&beam, FeProblem::Free, exact(Root::Free)?, n, count)
+        .with_context(|| format!("{source}: joint-free FE modes"))?;
+    let spinning = args
+        .spin_rate
+        .map(|spin_rate| {
+            let exact = rotating_frequencies(&beam, spin_rate, count)
+                .with_context(|| format!("{source}: exact rotating-beam frequencies"))?;
+            compare(&beam, FeProblem::Spinning { spin_rate }, exact, n, count)
+                .with_context(|| format!("{source}: spinning FE modes"))
+                .map(|c| (spin_rate, c))
+        })
+        .transpose()?;
+    if let Some(dir) = &args.out {
+        write_plots(&beam, &locked, &free, dir)?;
+    }
+    let rigid = free.fe.rigid_mode().copied();
+    if args.json {
+        let mut v = json!({
+            "scenario": source,
+            "elements": n,
+            "order_elements": (n >= 2).then_some(n / 2),
+            "tip_mass": tip_mass,
+            "object_carried": carried,
+            "joint_locked": locked.json(),
+            "joint_free": free.json(),
+        });
+        if let Some(r) = rigid {
+            v["joint_free"]["rigid_mode"] = json!({
+                "eigenvalue": r.eigenvalue,
+                "dense_eigenvalue": r.dense_eigenvalue,
+                "ratio": r.ratio,
+                "alignment": r.alignment,
+            });
+        }
+        if let Some((spin_rate, s)) = &spinning {
+            let mut o = s.json();
+            o["spin_rate"] = json!(spin_rate);
+            o["spin_parameter"] = json!(beam.spin_parameter(*spin_rate));
+            v["spinning"] = o;
+        }
+        println!("{v}");
+        return Ok(());
+    }
+
+    let carried_text = if carried {
+        format!(
+            "end effector {} kg + captured object {} kg",
+            num(arm.tip_mass, 6),
+            num(tip_mass - arm.tip_mass, 6)
+        )
+    } else {
+        format!("end effector {} kg", num(arm.tip_mass, 6))
+    };
+    println!(
+        "Natural frequencies of {source} {} (tip mass {} kg: {carried_text}); FE with {n} elements",
+        if args.without_object {
+            "before the event"
+        } else {
+            "after the event"
+        },
+        num(tip_mass, 6),
+    );
+    if n >= 2 {
+        println!(
+            "observed order p = ln(e(N/2)/e(N))/ln(N/(N/2)) from a second FE solve at N/2 = {} elements",
+            n / 2
+        );
+    }
+    let header = [
+        "mode",
+        "exact (Hz)",
+        "FE (Hz)",
+        "relative error",
+        "observed order",
+    ];
+    println!("\nJoint locked (link clamped to the hub)");
+    print!("{}", table(&header, &locked.rows()));
+    println!(
+        "\nJoint free (hub inertia J_r = {} kg m² on the root slope)",
+        num(arm.hub_inertia, 6)
+    );
+    print!("{}", table(&header, &free.rows()));
+    if let Some(r) = rigid {
+        println!(
+            "rigid mode left out: ω₀² = {} rad²/s² ({} of ω₁²; dense solver {} rad²/s²), misalignment with w = x: {}",
+            num(r.eigenvalue, 3),
+            num(r.ratio, 3),
+            num(r.dense_eigenvalue, 3),
+            num((1.0 - r.alignment).abs(), 2),
+        );
+    }
+    if let Some((spin_rate, s)) = &spinning {
+        println!(
+            "\nSpinning at Ω = {} rad/s (λ = Ω sqrt(ρA l⁴/EI) = {}), hub driven: in-plane modes in the rotating frame",
+            num(*spin_rate, 6),
+            num(beam.spin_parameter(*spin_rate), 6)
+        );
+        let header = [
+            "mode",
+            "FE (Hz)",
+            "exact rotating beam (Hz)",
+            "relative error",
+            "observed order",
+        ];
+        let fe = s.fe.frequencies_hz();
+        let rows: Vec<Vec<String>> = (0..count)
+            .map(|i| {
+                vec![
+                    (i + 1).to_string(),
+                    num(fe[i], 10),
+                    num(s.exact[i], 10),
+                    num(s.errors[i], 3),
+                    opt(s.orders[i], 3),
+                ]
+            })
+            .collect();
+        print!("{}", table(&header, &rows));
+    }
+    if let Some(dir) = &args.out {
+        println!(
+            "\nmode shapes written to {}",
+            dir.join("mode-shapes-{locked,free}.{png,svg}").display()
+        );
+    }
+    Ok(())
+}
+
+/// Points per mode-shape curve.
+const SAMPLES: usize = 400;
+
+/// `(x, w(x)/max|w|)` over the link.
+fn normalized(length: f64, w: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
+    let points: Vec<(f64, f64)> = (0..=SAMPLES)
+        .map(|k| {
+            let x = length * k as f64 / SAMPLES as f64;
+            (x, w(x))
+        })
+        .collect();
+    let peak = points.iter().fold(0.0_f64, |m, p| m.max(p.1.abs()));
+    points.into_iter().map(|(x, w)| (x, w / peak)).collect()
+}
+
+fn shapes_chart(beam: &ModalBeam, root: Root, c: &Comparison, what: &str) -> Result<Chart> {
+    let fe = c.fe.frequencies_hz();
+    let mut chart = Chart::new(
+        format!(
+            "Mode shapes, joint {what} ({} elements, tip mass {} kg)",
+            c.fe.mesh().elements,
+            num(beam.tip_mass, 4)
+        ),
+        "position along the link x (m)",
+        "deflection w/max|w| (−)",
+    );
+    for (i, &f) in c.exact.iter().enumerate() {
+        let exact = mode_shape(beam, root, f)
+            .with_context(|| format!("exact shape of mode {} ({f} Hz)", i + 1))?;
+        chart = chart
+            .with_series(Series::line(
+                format!("mode {}, FE: {} Hz", i + 1, num(fe[i], 6)),
+                normalized(beam.length, |x| c.fe.displacement(i, x)),
+            ))
+            .with_series(Series::dashed(
+                format!("mode {}, exact: {} Hz", i + 1, num(f, 6)),
+                normalized(beam.length, |x| exact.displacement(x)),
+            ));
+    }
+    Ok(chart)
+}
+
+fn write_plots(beam: &ModalBeam, locked: &Comparison, free: &Comparison, dir: &Path) -> Result<()> {
+    let chart = shapes_chart(beam, Root::Locked, locked, "locked")?;
+    write_png_and_svg(&chart, dir, "mode-shapes-locked")?;
+    let chart = shapes_chart(beam, Root::Free, free, "free")?;
+    write_png_and_svg(&chart, dir, "mode-shapes-free")
+}
