@@ -200,7 +200,7 @@ fn paper_experiment_slips_decelerates_sticks_and_settles() {
     assert!(
         after
             .iter()
-            .all(|x| x.stuck && x.joint_angle == m.final_joint_angle)
+            .all(|x| x.stuck && x.joint_angle.to_bits() == m.final_joint_angle.to_bits())
     );
     let amplitude = |a: f64, b: f64| {
         after
