@@ -1,5 +1,8 @@
 //! Published reference values: the paper's Table 1 and Eq. (26), stored as the
-//! printed strings so that "agrees in every printed digit" can be checked exactly.
+//! printed strings so that "agrees in every printed digit" can be checked exactly;
+//! and ([`exact`]) the exact FE solution of the capture in rational arithmetic.
+
+pub mod exact;
 
 /// One printed row of the paper's Table 1 (FE solutions for the impulsive motion).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
