@@ -1,7 +1,8 @@
 //! The `flexarm` command-line tool: impulsive and finite motion of a flexible arm.
 //!
-//! `main` returns an exit code from `run() -> anyhow::Result`: 0 on success, 2 on
-//! any error (bad input included), printing the error chain on one line.
+//! `main` returns an exit code from `run() -> anyhow::Result`: 0 on success, 1 when a
+//! simulation stopped early (its partial output written), 2 on any other error (bad
+//! input included), printing the error chain on one line.
 
 mod commands;
 mod format;
@@ -46,6 +47,21 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Finite motion after the event (the paper's Figs. 2–3): trajectory CSV, summary
+    /// JSON and plots in the output directory. Exit status 1 if the integration stops early.
+    Simulate {
+        /// Scenario file (TOML); the paper's experiment when omitted.
+        scenario: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "out/simulate")]
+        out: PathBuf,
+        /// Number of finite elements (overrides discretization.elements).
+        #[arg(long)]
+        elements: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 fn run() -> anyhow::Result<()> {
@@ -61,6 +77,12 @@ fn run() -> anyhow::Result<()> {
             elements,
             json,
         } => commands::convergence::run(scenario.as_deref(), &elements, json),
+        Command::Simulate {
+            scenario,
+            out,
+            elements,
+            quiet,
+        } => commands::simulate::run(scenario.as_deref(), &out, elements, quiet),
     }
 }
 
@@ -69,7 +91,11 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            ExitCode::from(if e.is::<commands::simulate::Incomplete>() {
+                1
+            } else {
+                2
+            })
         }
     }
 }

@@ -2,6 +2,7 @@
 
 pub mod convergence;
 pub mod impulse;
+pub mod simulate;
 
 use anyhow::{Result, bail};
 use flexarm::scenario::{MAX_ELEMENTS, Scenario};

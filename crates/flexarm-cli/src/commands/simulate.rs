@@ -1,0 +1,576 @@
+//! `flexarm simulate`: the finite motion after the event (the paper's Section 5,
+//! Figs. 2–3), written to an output directory.
+//!
+//! Files, each written atomically (a reader never sees half a file):
+//!
+//! * `trajectory.csv`: a header row, then one row per sample (the scenario's
+//!   `simulation.sample_rate`, t = 0 to `simulation.duration`). Columns and units:
+//!
+//!   | column | unit | |
+//!   |---|---|---|
+//!   | `t` | s | time after the event |
+//!   | `joint_angle` | rad | q1 |
+//!   | `joint_rate` | rad/s | q̇1 |
+//!   | `tip_deflection` | m | q6, in the rotating frame |
+//!   | `tip_rate` | m/s | q̇6 |
+//!   | `kinetic_energy` | J | arm, and the object while it flies free |
+//!   | `strain_energy` | J | link |
+//!   | `angular_momentum` | kg m²/s | about the joint |
+//!   | `friction_torque` | N m | on the hub (the holding torque while stuck) |
+//!   | `stuck` | 0/1 | 1 while the joint is stuck |
+//!   | `motor_torque` | N m | control law, or the torque driving a prescribed hub |
+//!   | `root_moment` | N m | M(0) = EI w''(0) |
+//!   | `tip_shear` | N | transverse force of the link on the tip mass |
+//!   | `object_x`, `object_y` | m | object position, inertial |
+//!   | `energy_balance` | J | E − W − E(0), zero up to integration error |
+//!   | `momentum_balance` | kg m²/s | H − A − H(0), zero up to integration error |
+//!
+//!   Numbers are printed in Rust's shortest round-trip form (plain, or with an
+//!   exponent outside [1e-4, 1e15)), so they read back bit for bit.
+//! * `summary.json`: the library's [`Summary`] (solver statistics, extremes, drifts and
+//!   balance errors, `failure`), plus `scenario`, `duration_s`, `sample_rate` and
+//!   `command_wall_time_s`. Written last: its presence means the run's files are complete.
+//! * `tip-deflection`, `joint-angle`, `energy`, `friction` as PNG and SVG: the tip
+//!   deflection (mm) over the first second (the paper's Fig. 2), the joint angle (deg)
+//!   with the stuck intervals marked (Fig. 3), the energies (J) and the friction
+//!   torque (N m).
+//!
+//! When the integration stops early, everything computed up to there is still written,
+//! and the command returns an [`Incomplete`] error, which `main` maps to exit status 1.
+
+use super::{check_elements, load_scenario};
+use crate::format::num;
+use crate::output::write_atomic;
+use crate::plot::{Chart, Series, Style, write_png_and_svg};
+use anyhow::{Context, Result, anyhow, bail};
+use flexarm::dynamics::{Sample, SimulationRun, SimulationSettings, Summary, simulate};
+use flexarm::friction::Friction;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::json;
+use std::fmt::{self, Write as _};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// The integration stopped before the end; the partial output was written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Incomplete {
+    /// Time reached, s.
+    pub time: f64,
+    /// Why it stopped.
+    pub reason: String,
+    /// Samples written.
+    pub samples: usize,
+    /// The output directory.
+    pub dir: PathBuf,
+}
+
+impl fmt::Display for Incomplete {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "integration stopped at t = {} s: {}; wrote {} samples to {}",
+            short(self.time, 6),
+            self.reason,
+            self.samples,
+            self.dir.display()
+        )
+    }
+}
+
+impl std::error::Error for Incomplete {}
+
+/// The CSV columns, in order (units in the module docs).
+pub const COLUMNS: [&str; 17] = [
+    "t",
+    "joint_angle",
+    "joint_rate",
+    "tip_deflection",
+    "tip_rate",
+    "kinetic_energy",
+    "strain_energy",
+    "angular_momentum",
+    "friction_torque",
+    "stuck",
+    "motor_torque",
+    "root_moment",
+    "tip_shear",
+    "object_x",
+    "object_y",
+    "energy_balance",
+    "momentum_balance",
+];
+
+/// The plots, by file stem.
+pub const PLOTS: [&str; 4] = ["tip-deflection", "joint-angle", "energy", "friction"];
+
+/// Runs the command.
+pub fn run(path: Option<&Path>, out: &Path, elements: Option<usize>, quiet: bool) -> Result<()> {
+    let started = Instant::now();
+    if let Some(n) = elements {
+        check_elements(n)?;
+    }
+    let scenario = load_scenario(path)?;
+    let n = check_elements(elements.unwrap_or(scenario.elements))?;
+    // Fail before the integration, not after it, when the output cannot go anywhere.
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("cannot create output directory {}", out.display()))?;
+    if !out.is_dir() {
+        bail!("output path {} is not a directory", out.display());
+    }
+    let settings = scenario.motion.settings;
+
+    let bar = progress_bar(settings.duration, quiet);
+    let result = simulate(&scenario.problem, n, &scenario.motion, &mut |t| {
+        bar.set_position(millis(t));
+        bar.set_message(format!("t = {t:.3} s"));
+    });
+    bar.finish_and_clear();
+    // The library's error repeats its source in its message: print it once.
+    let run = result.map_err(|e| anyhow!("{}: simulation: {e}", scenario.source_name))?;
+    let s = &run.summary;
+
+    // A summary left by an earlier run would vouch for files this run replaces.
+    let summary_path = out.join("summary.json");
+    match std::fs::remove_file(&summary_path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(e).with_context(|| format!("cannot replace {}", summary_path.display()));
+        }
+        _ => {}
+    }
+    let csv = trajectory_csv(&run.samples);
+    write_atomic(&out.join("trajectory.csv"), csv.as_bytes())?;
+    let span = Span::of(&run, settings.duration, path.is_none());
+    let charts = [
+        tip_chart(&run.samples, &span),
+        joint_chart(&run.samples, &span),
+        energy_chart(&run.samples, &span),
+        friction_chart(&run.samples, &span, scenario.motion.friction),
+    ];
+    let mut not_plotted = Vec::new();
+    for (chart, stem) in charts.into_iter().zip(PLOTS) {
+        let written = match drawable(chart) {
+            Some(chart) => write_png_and_svg(&chart, out, stem),
+            None => Err(anyhow!("no finite values")),
+        };
+        if let Err(e) = written {
+            // A run cut short may leave nothing drawable; a complete run must plot.
+            if s.failure.is_none() {
+                return Err(e);
+            }
+            for ext in ["png", "svg"] {
+                let _ = std::fs::remove_file(out.join(format!("{stem}.{ext}")));
+            }
+            not_plotted.push(format!("{stem} ({e:#})"));
+        }
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let mut v = serde_json::to_value(s)?;
+    v["scenario"] = json!(scenario.source_name);
+    v["elements"] = json!(n);
+    v["duration_s"] = json!(settings.duration);
+    v["sample_rate"] = json!(settings.sample_rate);
+    v["command_wall_time_s"] = json!(wall);
+    let text = serde_json::to_string_pretty(&v)? + "\n";
+    write_atomic(&summary_path, text.as_bytes())?;
+
+    print_summary(&scenario.source_name, s, &settings, wall, out, &not_plotted);
+    match &s.failure {
+        Some(f) => Err(Incomplete {
+            time: f.time,
+            reason: f.reason.clone(),
+            samples: run.samples.len(),
+            dir: out.to_path_buf(),
+        }
+        .into()),
+        None => Ok(()),
+    }
+}
+
+/// The time axes of the plots.
+struct Span {
+    /// End of the whole-run plots, s: the duration, or where a failed run stopped.
+    end: f64,
+    /// End of the tip-deflection plot, s: the first second, at most `end`.
+    tip: f64,
+    /// Title suffix: where a failed run stopped (empty otherwise).
+    note: String,
+    /// Whether this is the paper's experiment (its figures are cited).
+    paper: bool,
+}
+
+impl Span {
+    fn of(run: &SimulationRun, duration: f64, paper: bool) -> Self {
+        let (end, note) = match &run.summary.failure {
+            Some(f) => {
+                let reached = run.samples.last().map_or(0.0, |s| s.t).max(f.time);
+                let end = if reached > 0.0 { reached } else { duration };
+                (end, format!(" (stopped at t = {} s)", short(f.time, 4)))
+            }
+            None => (duration, String::new()),
+        };
+        Self {
+            end,
+            tip: end.min(1.0),
+            note,
+            paper,
+        }
+    }
+
+    fn title(&self, text: &str, figure: &str) -> String {
+        let figure = if self.paper {
+            format!(" (paper's Fig. {figure})")
+        } else {
+            String::new()
+        };
+        format!("{text}{figure}{}", self.note)
+    }
+}
+
+/// A curve through the samples; with markers when there are few of them (a run
+/// stopped early), so that even a single sample shows.
+fn curve(label: &str, points: impl IntoIterator<Item = (f64, f64)>) -> Series {
+    let points: Vec<(f64, f64)> = points.into_iter().collect();
+    let style = if points.len() < 50 {
+        Style::LineMarkers
+    } else {
+        Style::Line
+    };
+    Series::new(label, points, style)
+}
+
+/// The chart without its series that have no finite point; None if none is left.
+fn drawable(mut chart: Chart) -> Option<Chart> {
+    chart
+        .series
+        .retain(|s| s.points.iter().any(|(x, y)| x.is_finite() && y.is_finite()));
+    (!chart.series.is_empty()).then_some(chart)
+}
+
+/// A number with `digits` significant digits, without trailing zeros.
+fn short(x: f64, digits: usize) -> String {
+    let s = num(x, digits);
+    if s.contains('.') && !s.contains('e') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+fn millis(t: f64) -> u64 {
+    if t.is_finite() && t > 0.0 {
+        (t * 1e3).round() as u64
+    } else {
+        0
+    }
+}
+
+/// A bar over simulated time on stderr; hidden when stderr is not a terminal or with
+/// `--quiet`. The library reports the time reached at each joint-mode switch and at
+/// the end, so the bar moves in jumps; the spinner and clock show it is working.
+fn progress_bar(duration: f64, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(millis(duration)), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template(&format!(
+        "{{spinner}} simulating [{{elapsed}}] {{wide_bar}} {{msg}} of {} s",
+        short(duration, 6)
+    )) {
+        bar.set_style(style);
+    }
+    bar.set_message("t = 0.000 s");
+    bar.enable_steady_tick(Duration::from_millis(100));
+    bar
+}
+
+/// A number for the CSV: shortest round-trip form, plain near unity, with an
+/// exponent for very small or large magnitudes (Rust's plain form of 1e-300
+/// has 300 digits).
+fn csv_number(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || !a.is_finite() || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// The trajectory as CSV text.
+fn trajectory_csv(samples: &[Sample]) -> String {
+    let mut out = String::with_capacity(200 * (samples.len() + 1));
+    out.push_str(&COLUMNS.join(","));
+    out.push('\n');
+    for s in samples {
+        let values = [
+            s.t,
+            s.joint_angle,
+            s.joint_rate,
+            s.tip_deflection,
+            s.tip_rate,
+            s.kinetic_energy,
+            s.strain_energy,
+            s.angular_momentum,
+            s.friction_torque,
+        ];
+        let rest = [
+            s.motor_torque,
+            s.root_moment,
+            s.tip_shear,
+            s.object_position[0],
+            s.object_position[1],
+            s.energy_balance,
+            s.momentum_balance,
+        ];
+        let cells: Vec<String> = values
+            .iter()
+            .map(|&x| csv_number(x))
+            .chain(std::iter::once(u8::from(s.stuck).to_string()))
+            .chain(rest.iter().map(|&x| csv_number(x)))
+            .collect();
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// Tip deflection (mm) over the first second: the paper's Fig. 2.
+fn tip_chart(samples: &[Sample], span: &Span) -> Chart {
+    let slack = 1e-9 * span.tip.max(1.0);
+    let points = samples
+        .iter()
+        .take_while(|s| s.t <= span.tip + slack)
+        .map(|s| (s.t, 1e3 * s.tip_deflection));
+    let what = if span.tip >= 1.0 {
+        "first second".to_string()
+    } else {
+        format!("first {} s", short(span.tip, 4))
+    };
+    Chart::new(
+        span.title(&format!("Tip deflection, {what} after the event"), "2"),
+        "time t (s)",
+        "tip deflection q₆ (mm)",
+    )
+    .with_series(curve("tip deflection q₆", points))
+    .with_x_range(0.0, span.tip)
+}
+
+/// Joint angle (deg) over the run, the stuck samples drawn over it: the paper's Fig. 3.
+fn joint_chart(samples: &[Sample], span: &Span) -> Chart {
+    let deg = |s: &Sample| s.joint_angle.to_degrees();
+    let all = samples.iter().map(|s| (s.t, deg(s)));
+    // NaN between the stuck intervals leaves gaps in the overlay.
+    let stuck = samples
+        .iter()
+        .map(|s| (s.t, if s.stuck { deg(s) } else { f64::NAN }));
+    let mut chart = Chart::new(
+        span.title("Joint angle after the event", "3"),
+        "time t (s)",
+        "joint angle q₁ (deg)",
+    )
+    .with_series(curve("joint angle q₁", all))
+    .with_x_range(0.0, span.end);
+    if samples.iter().any(|s| s.stuck) {
+        chart = chart.with_series(curve("joint stuck", stuck));
+    }
+    chart
+}
+
+/// Kinetic, strain and total energy (J) over the run.
+fn energy_chart(samples: &[Sample], span: &Span) -> Chart {
+    Chart::new(
+        format!("Energy of the arm and object{}", span.note),
+        "time t (s)",
+        "energy (J)",
+    )
+    .with_series(curve(
+        "kinetic",
+        samples.iter().map(|s| (s.t, s.kinetic_energy)),
+    ))
+    .with_series(curve(
+        "strain",
+        samples.iter().map(|s| (s.t, s.strain_energy)),
+    ))
+    .with_series(Series::dashed(
+        "total",
+        samples
+            .iter()
+            .map(|s| (s.t, s.kinetic_energy + s.strain_energy)),
+    ))
+    .with_x_range(0.0, span.end)
+}
+
+/// Friction torque (N m) over the run, with the breakaway levels ± τ_s.
+fn friction_chart(samples: &[Sample], span: &Span, friction: Option<Friction>) -> Chart {
+    let mut chart = Chart::new(
+        format!(
+            "Joint friction torque (holding torque while stuck){}",
+            span.note
+        ),
+        "time t (s)",
+        "friction torque (N m)",
+    )
+    .with_series(curve(
+        "friction torque",
+        samples.iter().map(|s| (s.t, s.friction_torque)),
+    ))
+    .with_x_range(0.0, span.end);
+    if let Some(f) = friction.filter(|f| f.static_torque > 0.0) {
+        let ts = f.static_torque;
+        // One series, two lines: the NaN point separates them.
+        chart = chart.with_series(Series::dashed(
+            "± breakaway torque",
+            [
+                (0.0, ts),
+                (span.end, ts),
+                (f64::NAN, f64::NAN),
+                (0.0, -ts),
+                (span.end, -ts),
+            ],
+        ));
+    }
+    chart
+}
+
+fn print_summary(
+    source: &str,
+    s: &Summary,
+    settings: &SimulationSettings,
+    wall: f64,
+    out: &Path,
+    not_plotted: &[String],
+) {
+    let model = serde_json::to_value(s.model)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "Finite motion of {source}: {} elements, {model} model, {}, {} s at {} samples/s",
+        s.elements,
+        s.integrator,
+        short(settings.duration, 6),
+        short(settings.sample_rate, 6)
+    );
+    let rows = [
+        (
+            "final joint angle",
+            format!(
+                "{} rad ({}°) at t = {} s",
+                num(s.final_joint_angle, 6),
+                num(s.final_joint_angle.to_degrees(), 5),
+                short(s.final_time, 6)
+            ),
+        ),
+        (
+            "peak tip deflection",
+            format!("{} mm", num(1e3 * s.peak_tip_deflection, 5)),
+        ),
+        (
+            "settle time",
+            match s.settle_time {
+                Some(t) => format!("{} s (the joint stays stuck from then on)", num(t, 5)),
+                None => "– (the joint is not stuck at the end)".into(),
+            },
+        ),
+        (
+            "solver",
+            format!(
+                "{} accepted steps, {} rejected, {} RHS evaluations, {} stick/slip switches",
+                s.accepted_steps, s.rejected_steps, s.rhs_evaluations, s.stick_slip_switches
+            ),
+        ),
+        (
+            "energy balance error",
+            format!(
+                "{} (relative; momentum {})",
+                num(s.energy_balance_error, 3),
+                num(s.momentum_balance_error, 3)
+            ),
+        ),
+        (
+            "wall time",
+            format!(
+                "{} s ({} s integrating)",
+                num(wall, 3),
+                num(s.wall_time_s, 3)
+            ),
+        ),
+    ];
+    for (k, v) in rows {
+        let _ = writeln!(text, "  {k:<21}{v}");
+    }
+    if let Some(f) = &s.failure {
+        let _ = writeln!(
+            text,
+            "  {:<21}at t = {} s: {}",
+            "stopped early",
+            short(f.time, 6),
+            f.reason
+        );
+    }
+    let mut files = vec!["trajectory.csv".to_string()];
+    files.extend(
+        PLOTS
+            .iter()
+            .filter(|p| !not_plotted.iter().any(|n| n.starts_with(*p)))
+            .map(|p| format!("{p}.png/.svg")),
+    );
+    files.push("summary.json".into());
+    let _ = writeln!(
+        text,
+        "  {:<21}{}: {}",
+        "wrote",
+        out.display(),
+        files.join(", ")
+    );
+    for n in not_plotted {
+        let _ = writeln!(text, "  {:<21}{n}", "not plotted");
+    }
+    print!("{text}");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_numbers_round_trip() {
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            -0.123456789012345,
+            1e-300,
+            -3.5e-7,
+            2.5e20,
+            1e-5,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            std::f64::consts::PI,
+        ] {
+            let text = csv_number(x);
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                x.to_bits(),
+                "{text}"
+            );
+            assert!(text.len() < 26, "{text}");
+        }
+    }
+
+    #[test]
+    fn the_stop_message_says_where_why_and_what_was_written() {
+        let e = Incomplete {
+            time: 0.0123456789,
+            reason: "step size too small".into(),
+            samples: 7,
+            dir: PathBuf::from("out/x"),
+        };
+        assert_eq!(
+            e.to_string(),
+            "integration stopped at t = 0.0123457 s: step size too small; wrote 7 samples to out/x"
+        );
+    }
+}

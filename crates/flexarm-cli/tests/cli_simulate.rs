@@ -1,0 +1,349 @@
+//! End-to-end checks of `flexarm simulate`: the files and their columns, the paper's
+//! experiment (the joint sticks), a run cut short (partial output, exit status 1), and
+//! bad input (exit status 2, nothing written).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const COLUMNS: [&str; 17] = [
+    "t",
+    "joint_angle",
+    "joint_rate",
+    "tip_deflection",
+    "tip_rate",
+    "kinetic_energy",
+    "strain_energy",
+    "angular_momentum",
+    "friction_torque",
+    "stuck",
+    "motor_torque",
+    "root_moment",
+    "tip_shear",
+    "object_x",
+    "object_y",
+    "energy_balance",
+    "momentum_balance",
+];
+
+const PLOTS: [&str; 4] = ["tip-deflection", "joint-angle", "energy", "friction"];
+
+fn flexarm_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flexarm"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+/// A fresh scratch directory for this test process.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("flexarm-simulate-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The paper's scenario file with `[simulation]` keys replaced (each `from` must occur).
+fn scenario(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let mut text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-capture.toml"),
+    )
+    .unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{from} not in the paper scenario");
+        text = text.replacen(from, to, 1);
+    }
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// The CSV as its header and rows of numbers.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            let row: Vec<f64> = l
+                .split(',')
+                .map(|c| c.parse().unwrap_or_else(|_| panic!("cell {c:?} in {l}")))
+                .collect();
+            assert_eq!(row.len(), header.len(), "{l}");
+            row
+        })
+        .collect();
+    (header, rows)
+}
+
+fn read_summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Bitwise equality (the CSV round-trips exactly).
+fn same(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits()
+}
+
+fn number(v: &serde_json::Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} is not a number in {v}"))
+}
+
+/// The eight plot files exist, the PNGs are real pictures, the SVGs SVG documents.
+fn assert_plots(dir: &Path) {
+    for stem in PLOTS {
+        let png = std::fs::read(dir.join(format!("{stem}.png"))).unwrap();
+        assert!(
+            png.starts_with(b"\x89PNG\r\n\x1a\n"),
+            "{stem}.png signature"
+        );
+        assert!(png.len() > 10_000, "{stem}.png has {} bytes", png.len());
+        let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{stem}.svg"
+        );
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn a_short_run_writes_the_documented_csv_summary_and_plots() {
+    let dir = scratch("short");
+    let path = scenario(
+        &dir,
+        "short",
+        &[
+            ("duration = 10.0 ", "duration = 1.0 "),
+            ("sample_rate = 500.0 ", "sample_rate = 200.0 "),
+        ],
+    );
+    let out_dir = dir.join("out");
+    let out = flexarm_in(
+        &dir,
+        &[
+            "simulate",
+            path.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // No progress bar when stderr is not a terminal.
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for line in [
+        "final joint angle",
+        "peak tip deflection",
+        "settle time",
+        "accepted steps",
+        "wall time",
+        "trajectory.csv",
+    ] {
+        assert!(stdout.contains(line), "{line} missing from:\n{stdout}");
+    }
+
+    let (header, rows) = read_csv(&out_dir.join("trajectory.csv"));
+    assert_eq!(header, COLUMNS);
+    assert_eq!(rows.len(), 201);
+    for (i, r) in rows.iter().enumerate() {
+        let t = i as f64 / 200.0;
+        assert!(
+            (r[0] - t).abs() <= 8.0 * f64::EPSILON,
+            "t = {} in row {i}",
+            r[0]
+        );
+        assert!(
+            same(r[9], 0.0) || same(r[9], 1.0),
+            "stuck = {} in row {i}",
+            r[9]
+        );
+        assert!(r.iter().all(|x| x.is_finite()), "row {i}: {r:?}");
+    }
+    // Object carried by the tip: at x = L at t = 0.
+    assert!((rows[0][13] - 0.725).abs() < 1e-12);
+
+    let s = read_summary(&out_dir);
+    assert!(number(&s, "accepted_steps") > 0.0, "{s}");
+    assert!(number(&s, "rejected_steps") >= 0.0);
+    assert!(number(&s, "rhs_evaluations") > number(&s, "accepted_steps"));
+    assert!(number(&s, "wall_time_s") > 0.0);
+    assert!(number(&s, "command_wall_time_s") >= number(&s, "wall_time_s"));
+    let peak = number(&s, "peak_tip_deflection");
+    let csv_peak = rows.iter().map(|r| r[3].abs()).fold(0.0, f64::max);
+    assert!(
+        peak >= csv_peak && peak > 1e-3,
+        "peak {peak}, CSV {csv_peak}"
+    );
+    assert!(same(number(&s, "final_joint_angle"), rows[200][1]));
+    assert!(number(&s, "energy_balance_error") < 1e-6, "{s}");
+    assert!(number(&s, "momentum_balance_error") < 1e-6, "{s}");
+    assert!(s["failure"].is_null());
+    assert_eq!(s["elements"], 10);
+    assert_eq!(s["samples"], 201);
+    assert_eq!(s["scenario"], path.display().to_string());
+    assert_plots(&out_dir);
+
+    // --elements overrides the file.
+    let out = flexarm_in(
+        &dir,
+        &[
+            "simulate",
+            path.to_str().unwrap(),
+            "--out",
+            "e4",
+            "--elements",
+            "4",
+        ],
+    );
+    assert!(out.status.success());
+    assert_eq!(read_summary(&dir.join("e4"))["elements"], 4);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_default_run_is_the_papers_experiment_and_the_joint_sticks() {
+    let dir = scratch("default");
+    let out = flexarm_in(&dir, &["simulate"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out_dir = dir.join("out/simulate");
+    let (header, rows) = read_csv(&out_dir.join("trajectory.csv"));
+    assert_eq!(header, COLUMNS);
+    assert_eq!(rows.len(), 5001, "10 s at 500 samples/s");
+    let s = read_summary(&out_dir);
+    assert_eq!(s["scenario"], "built-in paper scenario");
+    let settle = number(&s, "settle_time");
+    assert!(settle > 0.5 && settle < 10.0, "settle time {settle}");
+    // Stuck from the settle time to the end, at a constant angle.
+    let last: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > settle + 1e-9).collect();
+    assert!(last.len() > 10);
+    assert!(
+        last.iter()
+            .all(|r| same(r[9], 1.0) && same(r[2].abs(), 0.0))
+    );
+    assert!(
+        last.iter()
+            .all(|r| same(r[1], number(&s, "final_joint_angle")))
+    );
+    assert!(number(&s, "energy_balance_error") < 1e-6, "{s}");
+    assert!(stdout.contains("settle time") && stdout.contains("out/simulate"));
+    assert_plots(&out_dir);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_run_cut_short_writes_what_it_computed_and_exits_1() {
+    // A relative tolerance at round-off with a negligible absolute one: the step size
+    // control asks for steps below the rounding limit within the first milliseconds.
+    let dir = scratch("cut");
+    let path = scenario(
+        &dir,
+        "cut",
+        &[
+            ("duration = 10.0 ", "duration = 1.0 "),
+            ("sample_rate = 500.0 ", "sample_rate = 10000.0 "),
+            ("rtol = 1e-8", "rtol = 1e-15"),
+            ("atol = 1e-10", "atol = 1e-30"),
+        ],
+    );
+    let out = flexarm_in(&dir, &["simulate", path.to_str().unwrap(), "--out", "cut"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let out_dir = dir.join("cut");
+    let s = read_summary(&out_dir);
+    let failure = &s["failure"];
+    let time = number(failure, "time");
+    let reason = failure["reason"].as_str().unwrap();
+    assert!(time > 0.0 && time < 1.0, "{failure}");
+    let (header, rows) = read_csv(&out_dir.join("trajectory.csv"));
+    assert_eq!(header, COLUMNS);
+    let n = rows.len();
+    assert!(n >= 2, "{n} samples");
+    assert_eq!(s["samples"], n);
+    assert!(rows[n - 1][0] <= time);
+    assert_plots(&out_dir);
+
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+    let line = lines[0];
+    assert!(
+        line.starts_with("error: integration stopped at t = "),
+        "{line}"
+    );
+    assert!(
+        line.ends_with(&format!(" s: {reason}; wrote {n} samples to cut")),
+        "{line}"
+    );
+    let printed: f64 = line["error: integration stopped at t = ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((printed - time).abs() <= 1e-5 * time, "{printed} vs {time}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("stopped early"), "{stdout}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_input_exits_2_and_writes_nothing() {
+    let dir = scratch("bad");
+    let unknown = scenario(&dir, "unknown", &[("rtol = 1e-8", "rtoll = 1e-8")]);
+    let zero = scenario(&dir, "zero", &[("duration = 10.0 ", "duration = 0.0 ")]);
+    std::fs::write(dir.join("a-file"), "").unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--elements", "0"], "--elements 0"),
+        (vec![unknown.to_str().unwrap()], "simulation.rtoll"),
+        (vec![zero.to_str().unwrap()], "simulation.duration"),
+        (vec!["missing.toml"], "missing.toml"),
+        (
+            vec!["--out", "a-file/out"],
+            "cannot create output directory a-file/out",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut all = vec!["simulate"];
+        if !args.contains(&"--out") {
+            all.extend(["--out", "never"]);
+        }
+        all.extend(&args);
+        let out = flexarm_in(&dir, &all);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(
+            stderr.starts_with("error: ") && stderr.contains(needle),
+            "{args:?}: {stderr}"
+        );
+        assert!(out.stdout.is_empty(), "{args:?}");
+        assert!(!dir.join("never").exists(), "{args:?} created the output");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
