@@ -7,8 +7,8 @@
 //! absolute coordinates with a banded matrix) nor the arithmetic with it.
 
 use flexarm::impulse::{ImpulseProblem, solve_continuous, solve_fe};
-use flexarm::reference::{CONTINUOUS_TIP_RATE, ROUND_OFF_ROWS, TABLE_1, agrees_in_printed_digits};
 use flexarm::reference::exact::{Q, exact_fe_capture};
+use flexarm::reference::{CONTINUOUS_TIP_RATE, ROUND_OFF_ROWS, TABLE_1, agrees_in_printed_digits};
 use num_traits::{Signed, ToPrimitive};
 
 fn relative_difference(ours: f64, exact: &Q) -> f64 {

@@ -3,6 +3,7 @@
 pub mod convergence;
 pub mod impulse;
 pub mod modes;
+pub mod simulate;
 
 use anyhow::{Result, bail};
 use flexarm::scenario::{MAX_ELEMENTS, Scenario};

@@ -130,9 +130,11 @@ pub fn exact_fe_capture(elements: usize) -> (Q, Q) {
     (x[0].clone(), x[tip].clone())
 }
 
-
 /// The exact FE solution of the capture, rounded to f64: (q̇1⁺ rad/s, q̇6⁺ m/s).
 pub fn exact_fe_capture_f64(elements: usize) -> (f64, f64) {
     let (a, b) = exact_fe_capture(elements);
-    (a.to_f64().unwrap_or(f64::NAN), b.to_f64().unwrap_or(f64::NAN))
+    (
+        a.to_f64().unwrap_or(f64::NAN),
+        b.to_f64().unwrap_or(f64::NAN),
+    )
 }
