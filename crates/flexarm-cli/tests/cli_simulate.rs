@@ -259,8 +259,9 @@ fn the_default_run_is_the_papers_experiment_and_the_joint_sticks() {
 
 #[test]
 fn a_run_cut_short_writes_what_it_computed_and_exits_1() {
-    // A relative tolerance at round-off with a negligible absolute one: the step size
-    // control asks for steps below the rounding limit within the first milliseconds.
+    // A hub driven to 10⁴ rad/s in 10 ms with the `paper` model (no geometric
+    // stiffening): the deflection grows like e^(Ωt) until the step size underflows,
+    // within 0.04 s.
     let dir = scratch("cut");
     let path = scenario(
         &dir,
@@ -268,8 +269,11 @@ fn a_run_cut_short_writes_what_it_computed_and_exits_1() {
         &[
             ("duration = 10.0 ", "duration = 1.0 "),
             ("sample_rate = 500.0 ", "sample_rate = 10000.0 "),
-            ("rtol = 1e-8", "rtol = 1e-15"),
-            ("atol = 1e-10", "atol = 1e-30"),
+            ("model = \"linear\"", "model = \"paper\""),
+            (
+                "[discretization]",
+                "[hub]\nmotion = \"spin_up\"\nspin_rate = 1e4\nspin_up_time = 0.01\n\n[discretization]",
+            ),
         ],
     );
     let out = flexarm_in(&dir, &["simulate", path.to_str().unwrap(), "--out", "cut"]);

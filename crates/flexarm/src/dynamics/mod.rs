@@ -1,6 +1,6 @@
 //! Finite motion after the event (Section 5): the nonlinear FE equations of motion
 //! ([`equations`]), joint friction ([`crate::friction`]), Rayleigh damping, and their
-//! integration with event location ([`simulate`]).
+//! integration with event location ([`simulate()`](simulate::simulate)).
 
 pub mod equations;
 pub mod settings;

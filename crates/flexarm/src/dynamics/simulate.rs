@@ -38,13 +38,13 @@ pub const MAX_SWITCHES: usize = 1_000_000;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SimulationError {
     /// The impulsive event could not be solved.
-    #[error("impulsive event: {0}")]
+    #[error("impulsive event")]
     Impulse(#[from] ImpulseError),
     /// The mass matrix could not be factorized.
-    #[error("mass matrix: {0}")]
+    #[error("mass matrix")]
     Banded(#[from] BandedError),
     /// The integrator refused its options.
-    #[error("integrator: {0}")]
+    #[error("integrator")]
     Integrate(#[from] IntegrateError),
     /// The scenario cannot be simulated.
     #[error("{0}")]

@@ -34,7 +34,7 @@
 //! | `simulation.duration` | s | > 0 | 10 |
 //! | `simulation.sample_rate` | 1/s | > 0 (≤ 10⁷ samples in all) | 500 |
 //! | `simulation.integrator` | – | "dopri5", "dop853" | "dop853" |
-//! | `simulation.rtol`, `simulation.atol` | –, state units | > 0 | 1e-8, 1e-10 |
+//! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6] | 1e-8, 1e-10 |
 //! | `simulation.model` | – | "linear", "paper", "stiffened" | "linear" |
 //! | `simulation.initial_state` | – | "continuous", "finite_element" | "continuous" |
 //! | `simulation.max_step` | s | > 0 | the whole span |
@@ -408,7 +408,7 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
             _ => Method::Dop853,
         },
         rtol: s.number_or("rtol", d.rtol, Range::Closed(1e-15, 1.0), "-")?,
-        atol: s.number_or("atol", d.atol, Range::Positive, "state units")?,
+        atol: s.number_or("atol", d.atol, Range::Closed(1e-20, 1e6), "state units")?,
         model: match s.choice_or("model", "linear", &["linear", "paper", "stiffened"])? {
             "paper" => Model::Paper,
             "stiffened" => Model::Stiffened,
