@@ -88,15 +88,52 @@ impl SymBand {
     /// y = A x.
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
         let (n, kd) = (self.n, self.kd);
-        y[..n].fill(0.0);
-        for i in 0..n {
-            let row = &self.band[i * (kd + 1)..(i + 1) * (kd + 1)];
-            y[i] += row[0] * x[i];
-            for k in 1..=kd.min(i) {
-                let a = row[k];
-                y[i] += a * x[i - k];
-                y[i - k] += a * x[i];
+        let (x, y) = (&x[..n], &mut y[..n]);
+        y.fill(0.0);
+        for (i, row) in self.band.chunks_exact(kd + 1).enumerate() {
+            let lo = i.saturating_sub(kd);
+            let xi = x[i];
+            let (head, tail) = y.split_at_mut(i);
+            let mut acc = row[0] * xi;
+            // row[k] = A(i, i−k); walk k = 1.. against x[i−1], x[i−2], … and y likewise.
+            for ((a, xj), yj) in row[1..]
+                .iter()
+                .zip(x[lo..i].iter().rev())
+                .zip(head[lo..].iter_mut().rev())
+            {
+                acc += a * xj;
+                *yj += a * xi;
             }
+            tail[0] += acc;
+        }
+    }
+
+    /// y1 = A x1 and y2 = A x2 in one pass over the band (the matrix is read once).
+    pub fn mul_vec2(&self, x1: &[f64], x2: &[f64], y1: &mut [f64], y2: &mut [f64]) {
+        let (n, kd) = (self.n, self.kd);
+        let (x1, x2, y1, y2) = (&x1[..n], &x2[..n], &mut y1[..n], &mut y2[..n]);
+        y1.fill(0.0);
+        y2.fill(0.0);
+        for (i, row) in self.band.chunks_exact(kd + 1).enumerate() {
+            let lo = i.saturating_sub(kd);
+            let (xi1, xi2) = (x1[i], x2[i]);
+            let (h1, t1) = y1.split_at_mut(i);
+            let (h2, t2) = y2.split_at_mut(i);
+            let (mut acc1, mut acc2) = (row[0] * xi1, row[0] * xi2);
+            for ((((a, xj1), xj2), yj1), yj2) in row[1..]
+                .iter()
+                .zip(x1[lo..i].iter().rev())
+                .zip(x2[lo..i].iter().rev())
+                .zip(h1[lo..].iter_mut().rev())
+                .zip(h2[lo..].iter_mut().rev())
+            {
+                acc1 += a * xj1;
+                acc2 += a * xj2;
+                *yj1 += a * xi1;
+                *yj2 += a * xi2;
+            }
+            t1[0] += acc1;
+            t2[0] += acc2;
         }
     }
 
@@ -161,6 +198,90 @@ impl SymBand {
     }
 }
 
+/// A band matrix stored by diagonals (the DIA format) for fast products: y = A x is
+/// 2kd + 1 independent, vectorizable `y += diag ⊙ shifted x` sweeps, with no scatter
+/// (the symmetric lower-band layout of [`SymBand`] has to scatter into y[i − k]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiaMatrix {
+    n: usize,
+    kd: usize,
+    /// diagonals[k][i] = A(i, i + k − kd), zero where i + k − kd is outside [0, n).
+    diagonals: Vec<Vec<f64>>,
+}
+
+impl DiaMatrix {
+    /// The same matrix as `a`, stored by its 2kd + 1 diagonals.
+    pub fn from_sym(a: &SymBand) -> Self {
+        let (n, kd) = (a.n, a.kd);
+        let diagonals = (0..=2 * kd)
+            .map(|k| {
+                (0..n)
+                    .map(|i| {
+                        let j = i as isize + k as isize - kd as isize;
+                        if j < 0 || j >= n as isize {
+                            0.0
+                        } else {
+                            a.get(i, j as usize)
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        Self { n, kd, diagonals }
+    }
+
+    /// The rows i for which column i + k − kd exists, and that column offset.
+    #[inline]
+    fn span(&self, k: usize) -> (usize, usize, usize) {
+        let lo = self.kd.saturating_sub(k).min(self.n);
+        let hi = (self.n + self.kd).saturating_sub(k).min(self.n).max(lo);
+        (lo, hi, (lo + k).saturating_sub(self.kd))
+    }
+
+    /// y = A x.
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        let y = &mut y[..self.n];
+        y.fill(0.0);
+        for (k, diag) in self.diagonals.iter().enumerate() {
+            let (lo, hi, c) = self.span(k);
+            if hi == lo {
+                continue;
+            }
+            for ((yi, a), xj) in y[lo..hi]
+                .iter_mut()
+                .zip(&diag[lo..hi])
+                .zip(&x[c..c + hi - lo])
+            {
+                *yi += a * xj;
+            }
+        }
+    }
+
+    /// y1 = A x1 and y2 = A x2 in one pass over the diagonals.
+    pub fn mul_vec2(&self, x1: &[f64], x2: &[f64], y1: &mut [f64], y2: &mut [f64]) {
+        let (y1, y2) = (&mut y1[..self.n], &mut y2[..self.n]);
+        y1.fill(0.0);
+        y2.fill(0.0);
+        for (k, diag) in self.diagonals.iter().enumerate() {
+            let (lo, hi, c) = self.span(k);
+            let m = hi - lo;
+            if m == 0 {
+                continue;
+            }
+            for ((((p, q), a), u), v) in y1[lo..hi]
+                .iter_mut()
+                .zip(y2[lo..hi].iter_mut())
+                .zip(&diag[lo..hi])
+                .zip(&x1[c..c + m])
+                .zip(&x2[c..c + m])
+            {
+                *p += a * u;
+                *q += a * v;
+            }
+        }
+    }
+}
+
 /// The Cholesky factor L of a [`SymBand`] matrix (same band layout).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BandCholesky {
@@ -179,23 +300,31 @@ impl BandCholesky {
     /// Solves A x = b in place (b becomes x).
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let (n, kd) = (self.n, self.kd);
-        let w = kd + 1;
+        let b = &mut b[..n];
         // L y = b
-        for i in 0..n {
-            let mut s = b[i];
-            let row = &self.l[i * w..(i + 1) * w];
-            for k in 1..=kd.min(i) {
-                s -= row[k] * b[i - k];
-            }
-            b[i] = s * self.inv_diag[i];
+        for (i, (row, inv)) in self.l.chunks_exact(kd + 1).zip(&self.inv_diag).enumerate() {
+            let lo = i.saturating_sub(kd);
+            let (head, tail) = b.split_at_mut(i);
+            let s = row[1..]
+                .iter()
+                .zip(head[lo..].iter().rev())
+                .fold(tail[0], |s, (a, bj)| s - a * bj);
+            tail[0] = s * inv;
         }
         // Lᵀ x = y
-        for i in (0..n).rev() {
-            let s = b[i] * self.inv_diag[i];
-            b[i] = s;
-            let row = &self.l[i * w..(i + 1) * w];
-            for k in 1..=kd.min(i) {
-                b[i - k] -= row[k] * s;
+        for (i, (row, inv)) in self
+            .l
+            .chunks_exact(kd + 1)
+            .zip(&self.inv_diag)
+            .enumerate()
+            .rev()
+        {
+            let lo = i.saturating_sub(kd);
+            let (head, tail) = b.split_at_mut(i);
+            let s = tail[0] * inv;
+            tail[0] = s;
+            for (a, bj) in row[1..].iter().zip(head[lo..].iter_mut().rev()) {
+                *bj -= a * s;
             }
         }
     }
@@ -323,6 +452,56 @@ mod tests {
         assert!(
             (a.bilinear(&x, &x) - x.iter().zip(&ax).map(|(p, q)| p * q).sum::<f64>()).abs() < 1e-12
         );
+    }
+
+    #[test]
+    fn two_vector_product_equals_two_products() {
+        let mut a = SymBand::zeros(11, 3);
+        for i in 0..11 {
+            a.add(i, i, 4.0 + i as f64);
+            for k in 1..=3.min(i) {
+                a.add(i, i - k, (i + k) as f64 * 0.1);
+            }
+        }
+        let x1: Vec<f64> = (0..11).map(|i| (i as f64).sin()).collect();
+        let x2: Vec<f64> = (0..11).map(|i| (i as f64).cos()).collect();
+        let (mut y1, mut y2, mut z1, mut z2) =
+            (vec![0.0; 11], vec![0.0; 11], vec![0.0; 11], vec![0.0; 11]);
+        a.mul_vec2(&x1, &x2, &mut y1, &mut y2);
+        a.mul_vec(&x1, &mut z1);
+        a.mul_vec(&x2, &mut z2);
+        for i in 0..11 {
+            assert!((y1[i] - z1[i]).abs() < 1e-14 && (y2[i] - z2[i]).abs() < 1e-14);
+            let dense: f64 = (0..11).map(|j| a.get(i, j) * x1[j]).sum();
+            assert!((dense - z1[i]).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn diagonal_storage_gives_the_same_products() {
+        for n in [1, 2, 3, 5, 11] {
+            let mut a = SymBand::zeros(n, 3);
+            for i in 0..n {
+                a.add(i, i, 4.0 + i as f64);
+                for k in 1..=3.min(i) {
+                    a.add(i, i - k, (i * 3 + k) as f64 * 0.1 - 0.4);
+                }
+            }
+            let d = DiaMatrix::from_sym(&a);
+            let x1: Vec<f64> = (0..n).map(|i| (i as f64 + 0.3).sin()).collect();
+            let x2: Vec<f64> = (0..n).map(|i| (i as f64).cos()).collect();
+            let (mut y1, mut y2, mut z1, mut z2) =
+                (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            d.mul_vec2(&x1, &x2, &mut y1, &mut y2);
+            a.mul_vec(&x1, &mut z1);
+            d.mul_vec(&x2, &mut z2);
+            for i in 0..n {
+                assert!(
+                    (y1[i] - z1[i]).abs() < 1e-14 && (y2[i] - z2[i]).abs() < 1e-14,
+                    "n = {n}, i = {i}"
+                );
+            }
+        }
     }
 
     #[test]

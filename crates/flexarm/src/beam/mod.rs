@@ -6,5 +6,5 @@ pub mod element;
 pub mod mesh;
 pub mod quadrature;
 
-pub use banded::{BandCholesky, BandedError, SymBand};
+pub use banded::{BandCholesky, BandedError, DiaMatrix, SymBand};
 pub use mesh::Mesh;

@@ -36,7 +36,7 @@
 //! Checked in tests against a dense solve of the equations in the paper's coordinates,
 //! against finite differences of the Lagrangian, and by the conservation laws.
 
-use crate::beam::{BandCholesky, BandedError, Mesh, SymBand};
+use crate::beam::{BandCholesky, BandedError, DiaMatrix, Mesh, SymBand};
 use crate::model::{Arm, Polynomial};
 use serde::{Deserialize, Serialize};
 
@@ -61,6 +61,10 @@ pub struct Damping {
     /// Stiffness coefficient β, s.
     pub stiffness_coefficient: f64,
 }
+
+/// Largest number of coordinates for which M₀⁻¹ is kept dense (measured crossover of a
+/// dense product against the banded solve on this machine: n ≈ 60).
+pub const DENSE_INVERSE_MAX_DOFS: usize = 49;
 
 /// What the hub equation prescribes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,6 +99,13 @@ pub struct ArmEquations {
     geometric: Option<SymBand>,
     base: SymBand,
     factor: BandCholesky,
+    /// The same matrices by diagonals, for the products of the right-hand side.
+    stiffness_dia: DiaMatrix,
+    link_mass_dia: DiaMatrix,
+    geometric_dia: Option<DiaMatrix>,
+    /// M₀⁻¹ (row-major) when the model is small enough for a dense product to beat
+    /// the banded solve, whose two sweeps are latency-bound recurrences.
+    dense_inverse: Option<Vec<f64>>,
     z: Vec<f64>,
     rigid: Vec<f64>,
     damping: Option<Damping>,
@@ -107,6 +118,8 @@ struct Work {
     dd: Vec<f64>,
     t1: Vec<f64>,
     t2: Vec<f64>,
+    t3: Vec<f64>,
+    t4: Vec<f64>,
     ad: Vec<f64>,
     f: Vec<f64>,
 }
@@ -143,7 +156,24 @@ impl ArmEquations {
         z[0] = 1.0;
         factor.solve_in_place(&mut z);
         let zero = vec![0.0; n];
+        let dense_inverse = (n <= DENSE_INVERSE_MAX_DOFS).then(|| {
+            let mut inv = vec![0.0; n * n];
+            let mut col = vec![0.0; n];
+            for j in 0..n {
+                col.fill(0.0);
+                col[j] = 1.0;
+                factor.solve_in_place(&mut col);
+                for i in 0..n {
+                    inv[i * n + j] = col[i];
+                }
+            }
+            inv
+        });
         Ok(Self {
+            stiffness_dia: DiaMatrix::from_sym(&stiffness),
+            link_mass_dia: DiaMatrix::from_sym(&link_mass),
+            geometric_dia: geometric.as_ref().map(DiaMatrix::from_sym),
+            dense_inverse,
             rigid: mesh.rigid_rotation(),
             mesh,
             model,
@@ -162,6 +192,8 @@ impl ArmEquations {
                 dd: zero.clone(),
                 t1: zero.clone(),
                 t2: zero.clone(),
+                t3: zero.clone(),
+                t4: zero.clone(),
                 ad: zero.clone(),
                 f: zero,
             },
@@ -229,41 +261,59 @@ impl ArmEquations {
         w.dd.copy_from_slice(v);
         w.dd[0] = 0.0;
         let q1dot = v[0];
-        let delta = a_times(
-            self.model,
-            &self.link_mass,
-            self.geometric.as_ref(),
-            self.tip_mass,
-            tip,
-            &w.d,
-            &mut w.t1,
-            &mut w.ad,
-        );
+        let (alpha, beta) = self.damping.map_or((0.0, 0.0), |c| {
+            (c.mass_coefficient, c.stiffness_coefficient)
+        });
+        let nonlinear = self.model != Model::Linear;
 
-        // Elastic generalized forces Q_e = −K d − C ḋ + q̇1² A d (entries 1..n).
-        self.stiffness.mul_vec(&w.d, &mut w.t1);
-        for i in 0..n {
-            w.f[i] = -w.t1[i] + q1dot * q1dot * w.ad[i];
+        // Band products, each matrix read once: K d (and K ḋ), M_b d (and M_b ḋ).
+        if beta != 0.0 {
+            self.stiffness_dia
+                .mul_vec2(&w.d, &w.dd, &mut w.t1, &mut w.t2);
+        } else {
+            self.stiffness_dia.mul_vec(&w.d, &mut w.t1);
         }
+        match (nonlinear, alpha != 0.0) {
+            (true, true) => self
+                .link_mass_dia
+                .mul_vec2(&w.d, &w.dd, &mut w.ad, &mut w.t3),
+            (true, false) => self.link_mass_dia.mul_vec(&w.d, &mut w.ad),
+            (false, true) => self.link_mass_dia.mul_vec(&w.dd, &mut w.t3),
+            (false, false) => {}
+        }
+        // A d and δ = dᵀA d (zero for the linear model).
+        let delta = if nonlinear {
+            w.ad[tip] += self.tip_mass * w.d[tip];
+            if let Some(kg) = &self.geometric_dia {
+                kg.mul_vec(&w.d, &mut w.t4);
+                for (a, g) in w.ad.iter_mut().zip(&w.t4) {
+                    *a -= g;
+                }
+            }
+            w.ad[0] = 0.0;
+            w.d.iter().zip(&w.ad).map(|(a, b)| a * b).sum()
+        } else {
+            0.0
+        };
+
+        // Elastic generalized forces Q_e = −K d − C ḋ + q̇1² A d (entries 1..n), with
+        // C ḋ = α M_w ḋ + β K ḋ.
         let mut damping_power = 0.0;
-        if let Some(c) = self.damping {
-            if c.mass_coefficient != 0.0 {
-                self.link_mass.mul_vec(&w.dd, &mut w.t2);
-                w.t2[tip] += self.tip_mass * w.dd[tip];
-                for i in 1..n {
-                    let f = c.mass_coefficient * w.t2[i];
-                    w.f[i] -= f;
-                    damping_power += f * w.dd[i];
-                }
+        let w2 = q1dot * q1dot;
+        if alpha != 0.0 {
+            w.t3[tip] += self.tip_mass * w.dd[tip];
+        }
+        for i in 1..n {
+            let mut damp = 0.0;
+            if alpha != 0.0 {
+                damp += alpha * w.t3[i];
             }
-            if c.stiffness_coefficient != 0.0 {
-                self.stiffness.mul_vec(&w.dd, &mut w.t2);
-                for i in 1..n {
-                    let f = c.stiffness_coefficient * w.t2[i];
-                    w.f[i] -= f;
-                    damping_power += f * w.dd[i];
-                }
+            if beta != 0.0 {
+                damp += beta * w.t2[i];
             }
+            let centrifugal = if nonlinear { w2 * w.ad[i] } else { 0.0 };
+            w.f[i] = -w.t1[i] + centrifugal - damp;
+            damping_power += damp * w.dd[i];
         }
         // Hub generalized force Q₀ = τ − 2 q̇1 dᵀA ḋ, then F₀ = Q₀ − rᵀQ_e.
         let gyro = -2.0 * q1dot * w.ad.iter().zip(&w.dd).map(|(a, b)| a * b).sum::<f64>();
@@ -276,9 +326,18 @@ impl ArmEquations {
             Hub::Acceleration(_) => 0.0,
         };
 
-        // a = M⁻¹F with M = M₀ + δ e₀e₀ᵀ.
-        acc.copy_from_slice(&w.f);
-        self.factor.solve_in_place(acc);
+        // a = M⁻¹F with M = M₀ + δ e₀e₀ᵀ: first M₀⁻¹F.
+        match &self.dense_inverse {
+            Some(inv) => {
+                for (a, row) in acc.iter_mut().zip(inv.chunks_exact(n)) {
+                    *a = row.iter().zip(&w.f).map(|(p, q)| p * q).sum();
+                }
+            }
+            None => {
+                acc.copy_from_slice(&w.f);
+                self.factor.solve_in_place(acc);
+            }
+        }
         let z0 = self.z[0];
         let result = match hub {
             Hub::Torque(t) => {
