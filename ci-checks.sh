@@ -20,8 +20,11 @@ cargo test --workspace --locked
 step "benchmarks compile"
 cargo bench --workspace --locked --no-run
 
-step "every shipped scenario runs"
+step "every shipped scenario runs (impulse and finite motion)"
+out=$(mktemp -d)
 for f in scenarios/*.toml; do
   ./target/debug/flexarm impulse "$f" --json > /dev/null
+  ./target/debug/flexarm simulate "$f" --quiet --out "$out/$(basename "$f" .toml)" > /dev/null
 done
+rm -rf "$out"
 echo "ok"
