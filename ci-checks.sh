@@ -21,10 +21,11 @@ step "benchmarks compile"
 cargo bench --workspace --locked --no-run
 
 step "every shipped scenario runs (impulse and finite motion)"
+cargo build --release --locked -p flexarm-cli
 out=$(mktemp -d)
 for f in scenarios/*.toml; do
-  ./target/debug/flexarm impulse "$f" --json > /dev/null
-  ./target/debug/flexarm simulate "$f" --quiet --out "$out/$(basename "$f" .toml)" > /dev/null
+  ./target/release/flexarm impulse "$f" --json > /dev/null
+  ./target/release/flexarm simulate "$f" --quiet --out "$out/$(basename "$f" .toml)" > /dev/null
 done
 rm -rf "$out"
 echo "ok"
