@@ -196,7 +196,12 @@ fn a_short_run_writes_the_documented_csv_summary_and_plots() {
         peak >= csv_peak && peak > 1e-3,
         "peak {peak}, CSV {csv_peak}"
     );
-    assert!(same(number(&s, "final_joint_angle"), rows[200][1]), "{} vs {}", number(&s, "final_joint_angle"), rows[200][1]);
+    assert!(
+        same(number(&s, "final_joint_angle"), rows[200][1]),
+        "{} vs {}",
+        number(&s, "final_joint_angle"),
+        rows[200][1]
+    );
     assert!(number(&s, "energy_balance_error") < 1e-6, "{s}");
     assert!(number(&s, "momentum_balance_error") < 1e-6, "{s}");
     assert!(s["failure"].is_null());
