@@ -15,13 +15,22 @@
 //!   finite-element model ([`impulse::solve_fe`], cubic Hermite elements with
 //!   consistent mass, an O(N) banded solve that is accurate even where the paper's
 //!   solver hit round-off);
-//! * [`impulse::convergence`]: FE → continuous convergence studies (the paper's Table 1).
+//! * [`impulse::convergence`]: FE → continuous convergence studies (the paper's Table 1);
+//! * [`dynamics`]: the finite motion after the event — Lagrange's equations of the FE
+//!   arm with three kinetic-energy models (`linear`, the paper's Eq. 15, and Eq. 15 with
+//!   geometric stiffening), Karnopp stick–slip joint friction ([`friction`]), Rayleigh
+//!   damping, motor torques or a prescribed hub motion, integrated by [`integrate`]
+//!   (Hairer-faithful DOPRI5 and DOP853 with dense output and event location);
+//! * [`modes`]: natural frequencies and mode shapes, exact (characteristic equations of
+//!   the beam with hub inertia and tip mass; the rotating beam) and FE;
+//! * [`scenario`]: TOML scenario files, validated with errors that name the key.
 //!
 //! ## Model assumptions
 //! Planar (horizontal) motion; the link is inextensible along its axis and bends
 //! in the plane (Euler–Bernoulli, no shear, no rotary inertia); the end effector and
-//! the object are point masses; the configuration is frozen during an event. The
-//! kinetic energy is the paper's Eq. (15), evaluated at the pre-impact configuration.
+//! the object are point masses; the configuration is frozen during an event, whose
+//! kinetic energy is the paper's Eq. (15) at the pre-impact configuration. After a
+//! capture the object moves with the tip; after a collision it flies free.
 //!
 //! ## Units
 //! SI throughout: lengths m, masses kg, times s, angles rad, impulses N s (torque
