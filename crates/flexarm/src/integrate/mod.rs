@@ -109,7 +109,7 @@ macro_rules! coefficients {
 mod dop853;
 mod dopri5;
 mod error;
-mod events;
+pub(crate) mod events;
 mod options;
 mod output;
 pub mod samples;

@@ -357,75 +357,20 @@ pub(crate) fn scan_brackets(
     brackets
 }
 
-/// Brent's root finder on a bracket `[a, b]` with `f(a) f(b) ≤ 0`, to `2 ε |x|` (Brent 1973,
-/// *Algorithms for Minimization without Derivatives*, ch. 4, procedure `zero`; netlib
-/// `zeroin.f` with `tol = 0`).
+/// Brent's root finder on a bracket `[a, b]` with `f(a) f(b) ≤ 0`, to about 4 ε max(|x|, 1):
+/// the integrator's event locator (Brent 1973, *Algorithms for Minimization without
+/// Derivatives*, ch. 4, procedure `zero`; netlib `zeroin.f`) with no absolute tolerance.
 pub(crate) fn brent(mut f: impl FnMut(f64) -> f64, a: f64, b: f64) -> f64 {
-    let (mut a, mut b) = (a, b);
-    let mut fa = f(a);
+    let fa = f(a);
     if fa == 0.0 {
         // also the degenerate bracket [x, x] of an exact zero on the scan grid
         return a;
     }
-    let mut fb = f(b);
-    let (mut c, mut fc) = (a, fa);
-    let mut d = b - a;
-    let mut e = d;
-    // `c` coincides with `a` right after (re)starting a bracket, until the next step.
-    let mut c_is_a = true;
-    for _ in 0..500 {
-        if fc.abs() < fb.abs() {
-            (a, b, c) = (b, c, b);
-            (fa, fb, fc) = (fb, fc, fb);
-            c_is_a = true;
-        }
-        let tol = 2.0 * f64::EPSILON * b.abs();
-        let xm = 0.5 * (c - b);
-        if xm.abs() <= tol || fb == 0.0 {
-            return b;
-        }
-        if e.abs() >= tol && fa.abs() > fb.abs() {
-            let s = fb / fa;
-            let (mut p, mut q) = if c_is_a {
-                // linear interpolation
-                (2.0 * xm * s, 1.0 - s)
-            } else {
-                // inverse quadratic interpolation
-                let q = fa / fc;
-                let r = fb / fc;
-                (
-                    s * (2.0 * xm * q * (q - r) - (b - a) * (r - 1.0)),
-                    (q - 1.0) * (r - 1.0) * (s - 1.0),
-                )
-            };
-            if p > 0.0 {
-                q = -q;
-            }
-            p = p.abs();
-            if 2.0 * p < 3.0 * xm * q - (tol * q).abs() && p < (0.5 * e * q).abs() {
-                e = d;
-                d = p / q;
-            } else {
-                d = xm;
-                e = d;
-            }
-        } else {
-            d = xm;
-            e = d;
-        }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol { d } else { tol.copysign(xm) };
-        fb = f(b);
-        c_is_a = false;
-        if fb * fc.signum() > 0.0 {
-            (c, fc) = (a, fa);
-            d = b - a;
-            e = d;
-            c_is_a = true;
-        }
+    let fb = f(b);
+    if fb == 0.0 {
+        return b;
     }
-    b
+    crate::integrate::events::brent(f, a, b, fa, fb, 0.0)
 }
 
 /// A mode shape `W(x)` of the non-rotating arm, normalised to unit tip displacement
