@@ -274,3 +274,29 @@ fn kane_spin_up_diverges_without_geometric_stiffening_and_not_with_it() {
     assert!(late < 0.1, "late stiffened tip deflection {late}");
     assert!(stiff.summary.energy_balance_error < 1e-8);
 }
+
+#[test]
+fn projected_initial_state_carries_the_events_momentum_over_exactly() {
+    use flexarm::dynamics::InitialState;
+    use flexarm::impulse::solve_continuous;
+    let mut s = Scenario::paper();
+    s.motion.settings.duration = 0.01;
+    // Without friction: a stuck joint would first remove the projection's small hub rate.
+    s.motion.friction = None;
+    let event = solve_continuous(&s.problem).unwrap().outcome;
+    s.motion.settings.initial_state = InitialState::Projected;
+    let projected = run(&s).summary;
+    s.motion.settings.initial_state = InitialState::Continuous;
+    let interpolated = run(&s).summary;
+    let h = event.angular_momentum_after;
+    assert!(
+        (projected.initial_angular_momentum - h).abs() < 1e-13 * h.abs(),
+        "{} vs {h}",
+        projected.initial_angular_momentum
+    );
+    // The projection minimizes the kinetic-energy error, so it never adds energy; the
+    // paper's interpolation gives the tip node's velocity to a whole element of mass.
+    assert!(projected.initial_energy <= event.energy_after * (1.0 + 1e-14));
+    assert!((interpolated.initial_angular_momentum - h).abs() > 1e-2 * h.abs());
+    assert!(interpolated.initial_energy > event.energy_after);
+}

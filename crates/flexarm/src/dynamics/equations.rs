@@ -93,6 +93,7 @@ pub struct ArmEquations {
     model: Model,
     hub_inertia: f64,
     tip_mass: f64,
+    linear_density: f64,
     flexural_rigidity: f64,
     link_mass: SymBand,
     stiffness: SymBand,
@@ -179,6 +180,7 @@ impl ArmEquations {
             model,
             hub_inertia: arm.hub_inertia,
             tip_mass,
+            linear_density: arm.linear_density,
             flexural_rigidity: arm.flexural_rigidity(),
             link_mass,
             stiffness,
@@ -438,6 +440,33 @@ impl ArmEquations {
         }
         v[0] = target;
         impulse
+    }
+
+    /// The FE velocities closest to a continuous velocity field in the kinetic-energy
+    /// norm: the M-orthogonal projection, M U = b with b the momentum vector of the
+    /// continuous field (∫ρA N U_c dx, the hub's (J_r + δ) q̇1, the tip's m_tip u). It keeps
+    /// every momentum the FE space can represent — in particular the angular momentum
+    /// about the joint, rᵀM U = rᵀb — and its kinetic energy never exceeds the field's.
+    /// `field` is the link's absolute transverse velocity U_c(x) = x q̇1 + ẇ(x) (m/s),
+    /// `tip_velocity` the tip's u = l q̇1 + q̇6 (m/s). Returns v in the paper's coordinates.
+    pub fn project_velocities(
+        &mut self,
+        q: &[f64],
+        joint_rate: f64,
+        field: &Polynomial,
+        tip_velocity: f64,
+    ) -> Vec<f64> {
+        let delta = self.hub_extra(q);
+        let mut b = self.mesh.load_vector(&field.scale(self.linear_density));
+        b[0] += (self.hub_inertia + delta) * joint_rate;
+        b[self.mesh.tip()] += self.tip_mass * tip_velocity;
+        self.factor.solve_in_place(&mut b);
+        let z0 = self.z[0];
+        let s = delta * b[0] / (1.0 + delta * z0);
+        for (u, z) in b.iter_mut().zip(&self.z) {
+            *u -= s * z;
+        }
+        self.mesh.absolute_to_relative(&b)
     }
 
     /// Tip deflection q6 from q, m.

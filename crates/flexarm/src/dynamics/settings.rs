@@ -16,6 +16,11 @@ pub enum InitialState {
     Continuous,
     /// The FE impulsive solution with the same mesh.
     FiniteElement,
+    /// The analytical post-event velocities projected onto the FE space in the
+    /// kinetic-energy norm ([`super::ArmEquations::project_velocities`]): the angular
+    /// momentum of the event carries over exactly, which interpolation does not (the tip's
+    /// velocity jump spread over the last element adds its mass's momentum).
+    Projected,
 }
 
 /// Integration and output settings (`[simulation]`).

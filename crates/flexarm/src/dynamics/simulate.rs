@@ -298,39 +298,16 @@ struct Start {
     object: Option<(f64, [f64; 2], [f64; 2])>,
 }
 
-fn start(
+/// Tip mass during the motion and the free-flying object, from the contact law.
+#[allow(clippy::type_complexity)]
+fn after_event(
     problem: &ImpulseProblem,
-    motion: &FiniteMotion,
-    eq_mesh: &crate::beam::Mesh,
-) -> Result<Start, SimulationError> {
-    // A driven hub is held during the event: it cannot take a velocity jump.
-    let mut p = problem.clone();
-    if motion.hub != HubMotion::Free {
-        p.arm.hub_inertia = 1e20 * p.arm.rigid_inertia().max(1.0);
-    }
-    let elements = eq_mesh.elements;
-    let (outcome, mut velocities) = match motion.settings.initial_state {
-        InitialState::FiniteElement => {
-            let s = solve_fe(&p, elements)?;
-            (s.outcome, s.velocities)
-        }
-        InitialState::Continuous => {
-            let s = solve_continuous(&p)?;
-            // Interior nodes from ẇ⁺(x); the tip node takes the tip's own rate q̇6⁺.
-            let mut v = eq_mesh.interpolate(&s.deflection_rate);
-            v[0] = s.outcome.joint_rate;
-            v[eq_mesh.tip()] = s.outcome.tip_rate;
-            (s.outcome, v)
-        }
-    };
-    if let Some((_, rate, _)) = motion.hub.prescribed(0.0) {
-        velocities[0] = rate;
-    }
+    object_velocity: [f64; 2],
+) -> Result<(f64, Option<(f64, [f64; 2], [f64; 2])>), SimulationError> {
     let l = problem.arm.length;
     let q6 = problem.state.deflection.eval(l);
-    let q1 = problem.state.joint_angle;
-    let tip_position = to_inertial(q1, [l, q6]);
-    let (tip_mass, object) = match (problem.event.contact, problem.object.inertia) {
+    let tip_position = to_inertial(problem.state.joint_angle, [l, q6]);
+    Ok(match (problem.event.contact, problem.object.inertia) {
         (Contact::Capture, ObjectInertia::Mass(m)) => (problem.arm.tip_mass + m, None),
         (Contact::Capture, ObjectInertia::Fixed) => {
             return Err(SimulationError::Unsupported(
@@ -339,10 +316,52 @@ fn start(
         }
         (_, ObjectInertia::Mass(m)) => (
             problem.arm.tip_mass,
-            Some((m, tip_position, outcome.object_velocity)),
+            Some((m, tip_position, object_velocity)),
         ),
         (_, ObjectInertia::Fixed) => (problem.arm.tip_mass, None),
+    })
+}
+
+fn start(
+    problem: &ImpulseProblem,
+    motion: &FiniteMotion,
+    eq: &mut ArmEquations,
+    q: &[f64],
+) -> Result<Start, SimulationError> {
+    // A driven hub is held during the event: it cannot take a velocity jump.
+    let mut p = problem.clone();
+    if motion.hub != HubMotion::Free {
+        p.arm.hub_inertia = 1e20 * p.arm.rigid_inertia().max(1.0);
+    }
+    let mesh = *eq.mesh();
+    let (outcome, mut velocities) = match motion.settings.initial_state {
+        InitialState::FiniteElement => {
+            let s = solve_fe(&p, mesh.elements)?;
+            (s.outcome, s.velocities)
+        }
+        InitialState::Continuous => {
+            let s = solve_continuous(&p)?;
+            // Interior nodes from ẇ⁺(x); the tip node takes the tip's own rate q̇6⁺.
+            let mut v = mesh.interpolate(&s.deflection_rate);
+            v[0] = s.outcome.joint_rate;
+            v[mesh.tip()] = s.outcome.tip_rate;
+            (s.outcome, v)
+        }
+        InitialState::Projected => {
+            let s = solve_continuous(&p)?;
+            let rate = s.outcome.joint_rate;
+            let field = s
+                .deflection_rate
+                .add(&crate::model::Polynomial::new(vec![0.0, rate]));
+            let u_tip = mesh.length * rate + s.outcome.tip_rate;
+            let v = eq.project_velocities(q, rate, &field, u_tip);
+            (s.outcome, v)
+        }
     };
+    if let Some((_, rate, _)) = motion.hub.prescribed(0.0) {
+        velocities[0] = rate;
+    }
+    let (tip_mass, object) = after_event(problem, outcome.object_velocity)?;
     Ok(Start {
         outcome,
         velocities,
@@ -363,14 +382,17 @@ pub fn simulate(
 ) -> Result<SimulationRun, SimulationError> {
     let settings = motion.settings;
     let mesh = crate::beam::Mesh::new(problem.arm.length, elements.max(1));
-    let st = start(problem, motion, &mesh)?;
-    let eq = ArmEquations::new(
+    let (tip_mass, _) = after_event(problem, problem.object.velocity)?;
+    let mut eq = ArmEquations::new(
         &problem.arm,
-        st.tip_mass,
+        tip_mass,
         elements,
         settings.model,
         motion.damping,
     )?;
+    let mut q = mesh.interpolate(&problem.state.deflection);
+    q[0] = problem.state.joint_angle;
+    let st = start(problem, motion, &mut eq, &q)?;
     let n = eq.dofs();
     let mut sys = ArmSystem {
         eq,
@@ -390,9 +412,7 @@ pub fn simulate(
 
     // y0 = (q, v, W = 0, A = 0).
     let mut y = vec![0.0; 2 * n + 2];
-    let q = mesh.interpolate(&problem.state.deflection);
     y[..n].copy_from_slice(&q);
-    y[0] = problem.state.joint_angle;
     y[n..2 * n].copy_from_slice(&st.velocities);
 
     let mut resets = 0usize;

@@ -36,7 +36,7 @@
 //! | `simulation.integrator` | – | "dopri5", "dop853" | "dop853" |
 //! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6] | 1e-8, 1e-10 |
 //! | `simulation.model` | – | "linear", "paper", "stiffened" | "linear" |
-//! | `simulation.initial_state` | – | "continuous", "finite_element" | "continuous" |
+//! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "continuous" |
 //! | `simulation.max_step` | s | > 0 | the whole span |
 //! | `friction.coulomb_torque` | N m | ≥ 0 | required in `[friction]` |
 //! | `friction.static_torque` | N m | ≥ coulomb_torque | coulomb_torque |
@@ -417,9 +417,10 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
         initial_state: match s.choice_or(
             "initial_state",
             "continuous",
-            &["continuous", "finite_element"],
+            &["continuous", "finite_element", "projected"],
         )? {
             "finite_element" => InitialState::FiniteElement,
+            "projected" => InitialState::Projected,
             _ => InitialState::Continuous,
         },
         max_step: s.number_optional("max_step", Range::Positive, "s")?,
