@@ -64,6 +64,9 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// The event (and with --simulate the finite motion) over a grid of scenario
+    /// parameters, in parallel: sweep.csv, resumable and shardable.
+    Sweep(commands::sweep::SweepArgs),
 }
 
 fn run() -> anyhow::Result<()> {
@@ -86,6 +89,7 @@ fn run() -> anyhow::Result<()> {
             elements,
             quiet,
         } => commands::simulate::run(scenario.as_deref(), &out, elements, quiet),
+        Command::Sweep(args) => commands::sweep::run(&args),
     }
 }
 

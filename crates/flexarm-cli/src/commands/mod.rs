@@ -4,6 +4,7 @@ pub mod convergence;
 pub mod impulse;
 pub mod modes;
 pub mod simulate;
+pub mod sweep;
 
 use anyhow::{Result, bail};
 use flexarm::scenario::{MAX_ELEMENTS, Scenario};

@@ -53,6 +53,7 @@
 //!
 //! A section that is absent switches its effect off (no friction, no damping, no motor).
 
+pub mod overrides;
 mod reader;
 
 use crate::dynamics::{
