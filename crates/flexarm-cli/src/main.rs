@@ -64,6 +64,8 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// The reproduction of the paper as one self-contained HTML page (DIR/index.html).
+    Report(commands::report::ReportArgs),
 }
 
 fn run() -> anyhow::Result<()> {
@@ -86,6 +88,7 @@ fn run() -> anyhow::Result<()> {
             elements,
             quiet,
         } => commands::simulate::run(scenario.as_deref(), &out, elements, quiet),
+        Command::Report(args) => commands::report::run(&args),
     }
 }
 

@@ -3,6 +3,7 @@
 pub mod convergence;
 pub mod impulse;
 pub mod modes;
+pub mod report;
 pub mod simulate;
 
 use anyhow::{Result, bail};

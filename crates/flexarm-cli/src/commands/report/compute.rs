@@ -1,0 +1,337 @@
+//! Everything the report shows, computed from the built-in paper scenario; the
+//! independent pieces run in parallel on rayon's pool.
+
+use anyhow::{Context, Result, anyhow};
+use flexarm::dynamics::{FiniteMotion, Model, SimulationRun, simulate};
+use flexarm::impulse::convergence::{ConvergenceStudy, study};
+use flexarm::impulse::{Detachment, ImpulseProblem, Outcome, solve_continuous, solve_fe};
+use flexarm::modes::{FeProblem, ModalBeam, Root, fe_modes, natural_frequencies};
+use flexarm::reference::TABLE_1;
+use flexarm::reference::exact::exact_fe_capture_f64;
+use flexarm::scenario::Scenario;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// The Kane–Ryan–Banerjee spin-up benchmark, shipped with the project.
+pub const KANE_SCENARIO: &str = include_str!("../../../../../scenarios/kane-spin-up.toml");
+
+/// The detachment model of variant (d): the paper's μ = 0.05 with the library's
+/// impulsive-Coulomb law |I_det| = μ |Λ|.
+pub const DETACHMENT: Detachment = Detachment::Friction {
+    coefficient: DETACHMENT_COEFFICIENT,
+};
+
+/// The paper's static friction coefficient between rail car and object, μ (−).
+pub const DETACHMENT_COEFFICIENT: f64 = 0.05;
+
+/// Element counts of the convergence figure.
+pub const CONVERGENCE_COUNTS: [usize; 11] =
+    [5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10_000];
+
+/// Simulated time of every finite-motion run with `--quick`, s.
+pub const QUICK_DURATION: f64 = 2.0;
+
+/// Modes per eigenproblem in the modal table.
+pub const MODE_COUNT: usize = 5;
+
+/// One row of Table 1.
+pub struct Table1Entry {
+    /// Number of elements.
+    pub elements: usize,
+    /// Printed q̇1⁺ (rad/s) and q̇6⁺ (m/s).
+    pub printed: (&'static str, &'static str),
+    /// Our FE solution.
+    pub ours: Outcome,
+    /// The exact FE solution (rational arithmetic), (q̇1⁺, q̇6⁺).
+    pub exact: (f64, f64),
+}
+
+/// Exact and FE frequencies of one eigenproblem, Hz.
+pub struct ModeTable {
+    /// Continuous (exact) frequencies.
+    pub exact: Vec<f64>,
+    /// FE frequencies.
+    pub fe: Vec<f64>,
+}
+
+/// The modal analysis of the arm after the capture.
+pub struct Modal {
+    /// The beam (tip mass m_e + m_ob).
+    pub beam: ModalBeam,
+    /// FE elements.
+    pub elements: usize,
+    /// Joint locked.
+    pub locked: ModeTable,
+    /// Joint free.
+    pub free: ModeTable,
+}
+
+/// A finite-motion run and its wall time.
+pub struct Run {
+    /// Legend and table label.
+    pub label: String,
+    /// The samples and summary.
+    pub run: SimulationRun,
+    /// Wall time of the `simulate` call (run in parallel with others), s.
+    pub wall: f64,
+}
+
+/// The impulsive event, solved four ways.
+pub struct Events {
+    /// Continuous (Eq. 26), no detachment.
+    pub continuous: Outcome,
+    /// FE with the scenario's elements, no detachment.
+    pub fe: Outcome,
+    /// Continuous with the detachment impulse (Eq. 27).
+    pub continuous_detached: Outcome,
+    /// FE with the detachment impulse.
+    pub fe_detached: Outcome,
+}
+
+/// Everything in the report.
+pub struct Results {
+    /// The paper scenario.
+    pub scenario: Scenario,
+    /// The spin-up benchmark scenario.
+    pub kane: Scenario,
+    /// Whether the simulations were shortened.
+    pub quick: bool,
+    /// Simulated time of the paper-scenario runs, s.
+    pub duration: f64,
+    /// Table 1.
+    pub table1: Vec<Table1Entry>,
+    /// The convergence study over [`CONVERGENCE_COUNTS`].
+    pub convergence: ConvergenceStudy,
+    /// Modes after the capture.
+    pub modal: Modal,
+    /// The event's outcomes.
+    pub events: Events,
+    /// Variants (a)–(d) of the finite motion.
+    pub variants: Vec<Run>,
+    /// The paper and stiffened models on the default scenario (linear is variant (a)).
+    pub models: Vec<Run>,
+    /// The spin-up benchmark: paper model, stiffened model.
+    pub kane_runs: Vec<Run>,
+    /// First cantilever frequency of the benchmark's beam, rad/s.
+    pub kane_first_frequency: f64,
+    /// Wall time of all the computations, s.
+    pub compute_wall: f64,
+    /// Threads of the pool.
+    pub threads: usize,
+}
+
+impl Results {
+    /// The default run, variant (a).
+    pub fn default_run(&self) -> &Run {
+        &self.variants[0]
+    }
+}
+
+/// One finite-motion job.
+struct Job {
+    label: String,
+    problem: ImpulseProblem,
+    elements: usize,
+    motion: FiniteMotion,
+}
+
+impl Job {
+    fn run(self) -> Result<Run> {
+        let started = Instant::now();
+        let run = simulate(&self.problem, self.elements, &self.motion, &mut |_| {})
+            .map_err(|e| anyhow!("simulation \"{}\": {e}", self.label))?;
+        Ok(Run {
+            label: self.label,
+            run,
+            wall: started.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// The finite-motion jobs: variants (a)–(d), then the models, then the benchmark.
+fn jobs(s: &Scenario, kane: &Scenario, duration: f64) -> (Vec<Job>, usize, usize) {
+    let mut motion = s.motion;
+    motion.settings.duration = duration;
+    let job = |label: &str, problem: ImpulseProblem, motion: FiniteMotion| Job {
+        label: label.to_string(),
+        problem,
+        elements: s.elements,
+        motion,
+    };
+    let mut no_friction = motion;
+    no_friction.friction = None;
+    let mut no_damping = motion;
+    no_damping.damping = None;
+    let mut detached = s.problem.clone();
+    detached.event.detachment = Some(DETACHMENT);
+    let with_model = |model: Model| {
+        let mut m = motion;
+        m.settings.model = model;
+        m
+    };
+    let variants = vec![
+        job("(a) default: friction + damping", s.problem.clone(), motion),
+        job("(b) no friction", s.problem.clone(), no_friction),
+        job("(c) no damping", s.problem.clone(), no_damping),
+        job("(d) detachment impulse, μ = 0.05", detached, motion),
+    ];
+    let models = vec![
+        job(
+            "paper (Eq. 15)",
+            s.problem.clone(),
+            with_model(Model::Paper),
+        ),
+        job("stiffened", s.problem.clone(), with_model(Model::Stiffened)),
+    ];
+    // The benchmark always runs its whole 20 s: the divergence needs the spin rate to
+    // pass the first cantilever frequency, about 10 s into the spin-up.
+    let kane_job = |label: &str, model: Model| {
+        let mut m = kane.motion;
+        m.settings.model = model;
+        Job {
+            label: label.to_string(),
+            problem: kane.problem.clone(),
+            elements: kane.elements,
+            motion: m,
+        }
+    };
+    let benchmark = vec![
+        kane_job("paper (Eq. 15)", Model::Paper),
+        kane_job("stiffened", Model::Stiffened),
+    ];
+    let (nv, nm) = (variants.len(), models.len());
+    let mut all = variants;
+    all.extend(models);
+    all.extend(benchmark);
+    (all, nv, nm)
+}
+
+/// Table 1 with our FE solution and the exact one.
+fn table1(problem: &ImpulseProblem) -> Result<Vec<Table1Entry>> {
+    TABLE_1
+        .par_iter()
+        .map(|row| {
+            let ours = solve_fe(problem, row.elements)
+                .with_context(|| format!("FE solution with {} elements", row.elements))?
+                .outcome;
+            Ok(Table1Entry {
+                elements: row.elements,
+                printed: (row.joint_rate, row.tip_rate),
+                ours,
+                exact: exact_fe_capture_f64(row.elements),
+            })
+        })
+        .collect()
+}
+
+/// The modes of the arm carrying end effector and object.
+fn modal(s: &Scenario) -> Result<Modal> {
+    let arm = &s.problem.arm;
+    let object = s
+        .problem
+        .object
+        .mass()
+        .context("the paper scenario's object has a mass")?;
+    let beam = ModalBeam {
+        length: arm.length,
+        linear_density: arm.linear_density,
+        flexural_rigidity: arm.flexural_rigidity(),
+        hub_inertia: arm.hub_inertia,
+        tip_mass: arm.tip_mass + object,
+    };
+    let table = |root: Root, problem: FeProblem| -> Result<ModeTable> {
+        Ok(ModeTable {
+            exact: natural_frequencies(&beam, root, MODE_COUNT)
+                .with_context(|| format!("exact {root:?} frequencies"))?,
+            fe: fe_modes(&beam, problem, s.elements, MODE_COUNT)
+                .with_context(|| format!("FE {root:?} frequencies"))?
+                .frequencies_hz(),
+        })
+    };
+    let (locked, free) = rayon::join(
+        || table(Root::Locked, FeProblem::Locked),
+        || table(Root::Free, FeProblem::Free),
+    );
+    Ok(Modal {
+        beam,
+        elements: s.elements,
+        locked: locked?,
+        free: free?,
+    })
+}
+
+/// The event with and without the detachment impulse.
+fn events(s: &Scenario) -> Result<Events> {
+    let p = &s.problem;
+    let mut detached = p.clone();
+    detached.event.detachment = Some(DETACHMENT);
+    Ok(Events {
+        continuous: solve_continuous(p)?.outcome,
+        fe: solve_fe(p, s.elements)?.outcome,
+        continuous_detached: solve_continuous(&detached)?.outcome,
+        fe_detached: solve_fe(&detached, s.elements)?.outcome,
+    })
+}
+
+/// Computes everything, in parallel.
+pub fn all(quick: bool) -> Result<Results> {
+    let started = Instant::now();
+    let scenario = Scenario::paper();
+    let kane = Scenario::from_toml_str(KANE_SCENARIO, "scenarios/kane-spin-up.toml")?;
+    let duration = if quick {
+        QUICK_DURATION.min(scenario.motion.settings.duration)
+    } else {
+        scenario.motion.settings.duration
+    };
+    let (jobs, nv, nm) = jobs(&scenario, &kane, duration);
+    let (runs, (table, (convergence, (modal, events)))) = rayon::join(
+        || {
+            jobs.into_par_iter()
+                .map(Job::run)
+                .collect::<Result<Vec<_>>>()
+        },
+        || {
+            rayon::join(
+                || table1(&scenario.problem),
+                || {
+                    rayon::join(
+                        || {
+                            study(&scenario.problem, &CONVERGENCE_COUNTS)
+                                .context("convergence study")
+                        },
+                        || rayon::join(|| modal(&scenario), || events(&scenario)),
+                    )
+                },
+            )
+        },
+    );
+    let arm = &kane.problem.arm;
+    let cantilever = ModalBeam {
+        length: arm.length,
+        linear_density: arm.linear_density,
+        flexural_rigidity: arm.flexural_rigidity(),
+        hub_inertia: arm.hub_inertia,
+        tip_mass: arm.tip_mass,
+    };
+    let kane_first_frequency = std::f64::consts::TAU
+        * natural_frequencies(&cantilever, Root::Locked, 1).context("benchmark frequency")?[0];
+    let mut runs = runs?;
+    let kane_runs = runs.split_off(nv + nm);
+    let models = runs.split_off(nv);
+    Ok(Results {
+        scenario,
+        kane,
+        quick,
+        duration,
+        table1: table?,
+        convergence: convergence?,
+        modal: modal?,
+        events: events.context("impulsive event")?,
+        variants: runs,
+        models,
+        kane_runs,
+        kane_first_frequency,
+        compute_wall: started.elapsed().as_secs_f64(),
+        threads: rayon::current_num_threads(),
+    })
+}

@@ -1,0 +1,1402 @@
+//! The eight sections of the report, each a function from the [`Results`] to HTML.
+
+use super::compute::{CONVERGENCE_COUNTS, DETACHMENT_COEFFICIENT, QUICK_DURATION, Results, Run};
+use super::html::{esc, figure, section, table, text_table};
+use crate::format::num;
+use crate::plot::{Chart, Scale, Series, Style};
+use anyhow::Result;
+use flexarm::dynamics::{InitialState, Model, Sample};
+use flexarm::impulse::Outcome;
+use flexarm::integrate::Method;
+use flexarm::reference::{CONTINUOUS_TIP_RATE, ROUND_OFF_ROWS, agrees_in_printed_digits};
+use std::fmt::Write as _;
+
+/// Section ids and headings, in order (the contents list and the tests use them).
+pub const SECTIONS: [(&str, &str); 8] = [
+    ("about", "1. What this is"),
+    ("parameters", "2. Parameters"),
+    ("table-1", "3. Table 1: the impulsive motion"),
+    ("convergence", "4. Convergence to the analytical solution"),
+    ("modes", "5. Natural frequencies after the capture"),
+    ("finite-motion", "6. Finite motion: Figs. 2 and 3"),
+    ("diagnostics", "7. Diagnostics: energy and momentum"),
+    ("model-choice", "8. Model choice: the kinetic energy"),
+];
+
+/// Bottom of the convergence figure's error axis.
+const CONVERGENCE_FLOOR: f64 = 1e-16;
+
+/// A number with `digits` significant digits, trailing zeros dropped.
+fn short(x: f64, digits: usize) -> String {
+    let s = num(x, digits);
+    if s.contains('.') && !s.contains('e') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// A number for prose: `digits` significant digits (trailing zeros dropped), a true
+/// minus sign and a superscript exponent. Table cells use [`num`]'s plain form.
+fn sci(x: f64, digits: usize) -> String {
+    let s = num(x, digits);
+    let s = match s.split_once('e') {
+        Some((m, e)) => {
+            let m = if m.contains('.') {
+                m.trim_end_matches('0').trim_end_matches('.')
+            } else {
+                m
+            };
+            format!("{m}×10<sup>{e}</sup>")
+        }
+        None => short(x, digits),
+    };
+    s.replace('-', "−")
+}
+
+/// A number for prose: the true minus sign.
+fn minus(text: String) -> String {
+    text.replace('-', "−")
+}
+
+/// Relative difference |a − b| / |b|.
+fn relative(a: f64, b: f64) -> f64 {
+    if b == 0.0 {
+        (a - b).abs()
+    } else {
+        ((a - b) / b).abs()
+    }
+}
+
+fn heading(i: usize) -> String {
+    esc(SECTIONS[i].1)
+}
+
+/// 1. Title, citation, what flexarm computes, version and date.
+pub fn header(r: &Results, version: &str, date: &str) -> String {
+    let mut out = String::from("<header>\n");
+    out.push_str("<h1>Impulsive dynamics of a flexible arm: a reproduction with flexarm</h1>\n");
+    out.push_str(
+        "<p class=\"citation\">Reproduces J. Kövecses, W. L. Cleghorn, “Impulsive dynamics of a \
+         flexible arm: analytical and numerical solutions”, <i>Journal of Sound and Vibration</i> \
+         269 (2004) 183–195.</p>\n",
+    );
+    let _ = writeln!(
+        out,
+        "<p class=\"meta\">flexarm {} · generated {} (UTC) · computed in {} s on {} threads{}</p>",
+        esc(version),
+        esc(date),
+        short(r.compute_wall, 3),
+        r.threads,
+        if r.quick { " · quick mode" } else { "" }
+    );
+    out.push_str("</header>\n");
+    out.push_str("<nav><ol>");
+    for (id, title) in SECTIONS {
+        let title = title.split_once(". ").map_or(title, |(_, t)| t);
+        let _ = write!(out, "<li><a href=\"#{id}\">{}</a></li>", esc(title));
+    }
+    out.push_str("</ol></nav>\n");
+    let mut body = String::from(
+        "<p>flexarm models the paper's system — a rigid hub on a revolute joint moving in a \
+         horizontal plane, a uniform Euler–Bernoulli link clamped to it, and an end-effector \
+         point mass — when the tip captures or collides with an object. It computes the jumps \
+         of the velocities in the impulsive event in two independent ways: in closed form for \
+         the continuous beam (the paper's Eqs. 20–25, rederived from Jourdain's principle; the \
+         printed Eq. 24 has three sign errors) and with a finite-element model of cubic \
+         Hermite elements with consistent mass, solved in O(N) with a banded factorization. It \
+         then integrates the finite motion after the event — the FE equations of motion with \
+         Karnopp stick–slip joint friction and Rayleigh damping of the link — with \
+         Dormand–Prince Runge–Kutta methods and event location. Every number and figure on \
+         this page was computed by <code>flexarm report</code> from the built-in paper \
+         scenario (<code>scenarios/paper-capture.toml</code>; Section 8 also from \
+         <code>scenarios/kane-spin-up.toml</code>) when the page was generated.</p>\n",
+    );
+    if r.quick {
+        let _ = writeln!(
+            body,
+            "<p class=\"warning\">Quick mode (<code>--quick</code>): the finite-motion runs of \
+             the paper scenario stop at {} s instead of {} s, so Fig. 3 and the settle times \
+             do not cover the paper's 10 s. Run <code>flexarm report</code> without \
+             <code>--quick</code> for the full figures.</p>",
+            short(QUICK_DURATION, 3),
+            short(r.scenario.motion.settings.duration, 3)
+        );
+    }
+    out.push_str(&section(SECTIONS[0].0, &heading(0), &body));
+    out
+}
+
+/// One parameter row: quantity, symbol, value, unit, note.
+fn param(q: &str, sym: &str, value: String, unit: &str, note: &str) -> Vec<String> {
+    vec![esc(q), sym.to_string(), value, esc(unit), note.to_string()]
+}
+
+/// 2. Parameters given in the paper, derived, and assumed.
+pub fn parameters(r: &Results) -> String {
+    let s = &r.scenario;
+    let arm = &s.problem.arm;
+    let object_mass = s.problem.object.mass().unwrap_or(f64::NAN);
+    let v = s.problem.object.velocity;
+    let settings = &s.motion.settings;
+    let mut body = String::from(
+        "<p>The experiment of the paper's Section 5 (after Rhody, Heppler and Golnaraghi, \
+         1993): a 0.5 kg object delivered by a rail car is captured by the end effector of the \
+         arm. SI units.</p>\n<h3>Given in the paper</h3>\n",
+    );
+    let given = vec![
+        param("beam length", "l", short(arm.length, 6), "m", ""),
+        param(
+            "cross-sectional area",
+            "A",
+            sci(arm.area.unwrap_or(f64::NAN), 4),
+            "m²",
+            "informational: only ρA and EI enter",
+        ),
+        param(
+            "second moment of area",
+            "I",
+            sci(arm.area_moment, 3),
+            "m⁴",
+            "",
+        ),
+        param("Young's modulus", "E", sci(arm.youngs_modulus, 2), "Pa", ""),
+        param(
+            "linear mass density",
+            "ρA",
+            short(arm.linear_density, 6),
+            "kg/m",
+            "",
+        ),
+        param(
+            "hub inertia",
+            "J<sub>r</sub>",
+            sci(arm.hub_inertia, 5),
+            "kg m²",
+            "",
+        ),
+        param(
+            "end-effector mass",
+            "m<sub>e</sub>",
+            short(arm.tip_mass, 6),
+            "kg",
+            "",
+        ),
+        param(
+            "object mass",
+            "m<sub>ob</sub>",
+            short(object_mass, 6),
+            "kg",
+            "",
+        ),
+        param(
+            "velocity difference before capture",
+            "q̇<sub>3</sub><sup>−</sup>",
+            short(v[1], 6).replace('-', "−"),
+            "m/s",
+            "object minus end effector, perpendicular to the arm",
+        ),
+        param(
+            "elements in the finite motion",
+            "N",
+            s.elements.to_string(),
+            "",
+            "“Ten finite elements were used”",
+        ),
+        param(
+            "integrators",
+            "",
+            "Dormand–Prince 5(4) and 8(5,3)".into(),
+            "",
+            "which for which run is not stated",
+        ),
+        param(
+            "detachment friction coefficient",
+            "μ",
+            "0.05".into(),
+            "",
+            "itself assumed by the paper (“a relatively small static friction coefficient”)",
+        ),
+        param(
+            "output sampling",
+            "",
+            "500 (Fig. 2), 50 (Fig. 3)".into(),
+            "samples/s",
+            "",
+        ),
+    ];
+    body.push_str(&text_table(
+        &["quantity", "symbol", "value", "unit", "note"],
+        &given,
+    ));
+    body.push_str("<h3>Derived</h3>\n");
+    let carried = arm.tip_mass + object_mass;
+    let l = arm.length;
+    let derived = vec![
+        param(
+            "flexural rigidity",
+            "EI",
+            short(arm.flexural_rigidity(), 6),
+            "N m²",
+            "",
+        ),
+        param(
+            "link mass",
+            "m<sub>l</sub> = ρA l",
+            short(arm.link_mass(), 6),
+            "kg",
+            "",
+        ),
+        param(
+            "link inertia about the joint",
+            "J<sub>l</sub> = ρA l³/3",
+            short(arm.link_inertia(), 6),
+            "kg m²",
+            "",
+        ),
+        param(
+            "rigid inertia after the capture",
+            "J<sub>r</sub> + J<sub>l</sub> + (m<sub>e</sub> + m<sub>ob</sub>) l²",
+            short(arm.rigid_inertia() + object_mass * l * l, 6),
+            "kg m²",
+            "",
+        ),
+        param(
+            "tip mass after the capture",
+            "m<sub>e</sub> + m<sub>ob</sub>",
+            short(carried, 6),
+            "kg",
+            "",
+        ),
+        param(
+            "angular momentum brought by the object",
+            "m<sub>ob</sub> l |q̇<sub>3</sub><sup>−</sup>|",
+            short(object_mass * l * v[1].abs(), 6),
+            "kg m²/s",
+            "about the joint",
+        ),
+    ];
+    body.push_str(&text_table(
+        &["quantity", "symbol", "value", "unit", "note"],
+        &derived,
+    ));
+
+    body.push_str(
+        "<h3>Assumed, not given in the paper <span class=\"badge\">assumed</span></h3>\n\
+         <p>The paper refers to its Refs. [3, 13] for the parameters of the finite motion \
+         (“estimated joint friction coefficients, etc.”) and does not print them. The values \
+         below are flexarm's choices; the finite-motion results of Sections 6–8 depend on \
+         them.</p>\n",
+    );
+    let badge = "<span class=\"badge\">assumed</span>";
+    let mut assumed: Vec<Vec<String>> = Vec::new();
+    let mut row = |q: &str, value: String, note: String| {
+        assumed.push(vec![format!("{q} {badge}"), value, note]);
+    };
+    match &s.motion.friction {
+        Some(f) => {
+            let model = "the paper used Karnopp's “equivalent force method” with friction \
+                         values estimated in its Refs. [3, 13]";
+            row(
+                "joint friction model",
+                "Karnopp stick–slip: Coulomb plus viscous torque while slipping, the holding \
+                 torque while stuck"
+                    .into(),
+                esc(model),
+            );
+            row(
+                "Coulomb (kinetic) friction torque τ<sub>c</sub>",
+                format!("{} N m", short(f.coulomb_torque, 6)),
+                "plausible for a small geared DC-motor hub".into(),
+            );
+            row(
+                "static (breakaway) torque τ<sub>s</sub>",
+                format!("{} N m", short(f.static_torque, 6)),
+                String::new(),
+            );
+            row(
+                "viscous coefficient b",
+                format!("{} N m s/rad", short(f.viscous, 6)),
+                String::new(),
+            );
+            row(
+                "stick band Δ",
+                format!("{} rad/s", short(f.stick_band, 3)),
+                "Karnopp's velocity band (numerical)".into(),
+            );
+        }
+        None => row("joint friction", "none".into(), String::new()),
+    }
+    match &s.motion.damping {
+        Some(d) => {
+            let omega = std::f64::consts::TAU * r.modal.locked.exact[0];
+            let zeta = d.mass_coefficient / (2.0 * omega) + d.stiffness_coefficient * omega / 2.0;
+            row(
+                "Rayleigh damping C = α M + β K",
+                format!(
+                    "α = {} 1/s, β = {} s",
+                    short(d.mass_coefficient, 6),
+                    sci(d.stiffness_coefficient, 3)
+                ),
+                format!(
+                    "light structural damping: ζ₁ = α/(2ω₁) + βω₁/2 = {} % in the first \
+                     joint-locked mode after the capture",
+                    short(100.0 * zeta, 3)
+                ),
+            );
+        }
+        None => row("Rayleigh damping", "none".into(), String::new()),
+    }
+    let method = match settings.method {
+        Method::Dopri5 => "DOPRI5, Dormand–Prince 5(4)",
+        Method::Dop853 => "DOP853, Dormand–Prince 8(5,3)",
+    };
+    row(
+        "integrator and tolerances",
+        format!(
+            "{method}, rtol = {}, atol = {}",
+            sci(settings.rtol, 2),
+            sci(settings.atol, 2)
+        ),
+        format!(
+            "largest step: {}; dense output at {} samples/s",
+            settings
+                .max_step
+                .map_or("unlimited".to_string(), |h| format!("{} s", short(h, 4))),
+            short(settings.sample_rate, 6)
+        ),
+    );
+    let model = match settings.model {
+        Model::Linear => "linear: the constant mass matrix of the undeformed arm",
+        Model::Paper => "paper: Eq. (15) as printed",
+        Model::Stiffened => "stiffened: Eq. (15) plus geometric stiffening",
+    };
+    row(
+        "kinetic-energy model",
+        esc(model),
+        "the three models are compared in Section 8".into(),
+    );
+    let initial = match settings.initial_state {
+        InitialState::Continuous => {
+            "the analytical post-event velocities (the paper's choice), interpolated onto the \
+             mesh by flexarm: q̇<sub>1</sub><sup>+</sup>, ẇ<sup>+</sup>(x<sub>j</sub>) and \
+             ẇ<sup>+</sup>′(x<sub>j</sub>) at interior nodes, q̇<sub>6</sub><sup>+</sup> at the \
+             tip node"
+        }
+        InitialState::FiniteElement => "the FE impulsive solution on the same mesh",
+    };
+    row(
+        "initial state of the finite motion",
+        initial.into(),
+        String::new(),
+    );
+    let st = &s.problem.state;
+    row(
+        "pre-impact state",
+        format!(
+            "at rest, undeformed, q<sub>1</sub> = {} rad; object velocity ({}, {}) m/s",
+            short(st.joint_angle, 6),
+            short(v[0], 6),
+            short(v[1], 6)
+        )
+        .replace('-', "−"),
+        "the paper gives the velocity difference and its direction only".into(),
+    );
+    let mu = DETACHMENT_COEFFICIENT;
+    let lambda = r.events.continuous_detached.contact_impulse;
+    let i_det = mu * lambda[0].hypot(lambda[1]);
+    row(
+        "detachment model (variant d)",
+        format!(
+            "impulsive Coulomb friction, |I<sub>det</sub>| = μ<sub>s</sub>|Λ|, μ<sub>s</sub> = {}",
+            short(mu, 3)
+        ),
+        format!(
+            "the paper's μ = 0.05, with flexarm's contact law (the paper says only that a \
+             Dirac-delta force was used): the rail car's support reacts the capture impulse Λ \
+             while the object slides off it, so the car can pass at most μ<sub>s</sub>|Λ| \
+             along the object's approach. Here |I<sub>det</sub>| = {} N s",
+            short(i_det, 4)
+        ),
+    );
+    row(
+        "output sampling",
+        format!("{} samples/s", short(settings.sample_rate, 6)),
+        "one record for both figures; Fig. 3 shows every 10th sample (50 samples/s)".into(),
+    );
+    let assumed_table = text_table(&["quantity", "value", "note"], &assumed);
+    body.push_str(&assumed_table.replace("<tr><td>", "<tr class=\"assumed\"><td>"));
+    section(SECTIONS[1].0, &heading(1), &body)
+}
+
+/// A printed value with its mark: ✓ all printed digits agree, ✗ not, † round-off.
+fn marked(printed: &str, ours: f64, roundoff: bool) -> String {
+    let mark = if roundoff {
+        "<span class=\"roundoff\" title=\"at the paper's round-off\">†</span>"
+    } else if agrees_in_printed_digits(ours, printed) {
+        "<span class=\"ok\" title=\"agrees in every printed digit\">✓</span>"
+    } else {
+        "<span class=\"off\" title=\"differs\">✗</span>"
+    };
+    format!("{printed} {mark}")
+}
+
+/// 3. Table 1 with our and the exact FE values.
+pub fn table1(r: &Results) -> String {
+    let mut body = String::from(
+        "<p>FE solutions of the impulsive motion (capture) for 5–20 elements: the paper's \
+         printed values, flexarm's production solver (<code>impulse::solve_fe</code>, absolute \
+         coordinates, banded O(N) solve) and the exact FE solution, computed independently in \
+         rational arithmetic in the paper's own relative coordinates \
+         (<code>reference::exact</code>) and rounded to double precision at the end.</p>\n",
+    );
+    let mut agree = 0;
+    let mut checked = 0;
+    let rows: Vec<Vec<String>> = r
+        .table1
+        .iter()
+        .map(|e| {
+            let roundoff = ROUND_OFF_ROWS.contains(&e.elements);
+            for (ours, printed, skip) in [
+                (e.ours.joint_rate, e.printed.0, roundoff),
+                (e.ours.tip_rate, e.printed.1, false),
+            ] {
+                if !skip {
+                    checked += 1;
+                    agree += usize::from(agrees_in_printed_digits(ours, printed));
+                }
+            }
+            let diff =
+                relative(e.ours.joint_rate, e.exact.0).max(relative(e.ours.tip_rate, e.exact.1));
+            vec![
+                e.elements.to_string(),
+                marked(e.printed.0, e.ours.joint_rate, roundoff),
+                num(e.ours.joint_rate, 10),
+                num(e.exact.0, 10),
+                marked(e.printed.1, e.ours.tip_rate, false),
+                num(e.ours.tip_rate, 10),
+                num(e.exact.1, 10),
+                num(diff, 2),
+            ]
+        })
+        .collect();
+    let mut rows = rows;
+    let c = &r.events.continuous;
+    rows.push(vec![
+        "continuous (Eq. 26)".into(),
+        "0".into(),
+        num(c.joint_rate, 10),
+        "–".into(),
+        marked(CONTINUOUS_TIP_RATE, c.tip_rate, false),
+        num(c.tip_rate, 10),
+        "–".into(),
+        "–".into(),
+    ]);
+    body.push_str(&table(
+        &[
+            "elements N",
+            "q̇<sub>1</sub><sup>+</sup> paper (rad/s)",
+            "q̇<sub>1</sub><sup>+</sup> flexarm",
+            "q̇<sub>1</sub><sup>+</sup> exact FE",
+            "q̇<sub>6</sub><sup>+</sup> paper (m/s)",
+            "q̇<sub>6</sub><sup>+</sup> flexarm",
+            "q̇<sub>6</sub><sup>+</sup> exact FE",
+            "flexarm vs exact (rel.)",
+        ],
+        &rows,
+    ));
+    let roundoff: Vec<String> = r
+        .table1
+        .iter()
+        .filter(|e| ROUND_OFF_ROWS.contains(&e.elements))
+        .filter_map(|e| {
+            let printed: f64 = e.printed.0.parse().ok()?;
+            Some(format!(
+                "{} elements by {} %",
+                e.elements,
+                short(100.0 * relative(printed, e.exact.0), 2)
+            ))
+        })
+        .collect();
+    let _ = writeln!(
+        body,
+        "<p><span class=\"ok\">✓</span> flexarm's value, rounded or truncated to the printed \
+         digits, gives the printed value: {agree} of the {checked} printed entries that can be \
+         checked. <span class=\"roundoff\">†</span> The paper's smallest joint rates are at \
+         the round-off of its solver — the exact joint rate falls by about three orders of \
+         magnitude per five elements, towards the q̇<sub>1</sub><sup>+</sup> = 0 of Eq. (26) — \
+         and differ from the exact FE values for {}: compare flexarm with the exact FE column \
+         there. The last column is the larger of the two relative differences between flexarm \
+         and the exact FE solution.</p>",
+        roundoff.join(" and for ")
+    );
+    let _ = writeln!(
+        body,
+        "<p>The continuous solution, Eq. (26): q̇<sub>1</sub><sup>+</sup> = 0, \
+         q̇<sub>6</sub><sup>+</sup> = m<sub>ob</sub> q̇<sub>3</sub><sup>−</sup>/(m<sub>e</sub> + \
+         m<sub>ob</sub>) = {} m/s; the paper prints {}.</p>",
+        minus(num(c.tip_rate, 10)),
+        minus(CONTINUOUS_TIP_RATE.to_string())
+    );
+    section(SECTIONS[2].0, &heading(2), &body)
+}
+
+/// 4. The convergence figure and table.
+pub fn convergence(r: &Results) -> Result<String> {
+    let study = &r.convergence;
+    let exact = study.continuous.tip_rate;
+    let rows = &study.finite_element;
+    let tip: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|row| (row.elements as f64, (row.outcome.tip_rate - exact).abs()))
+        .collect();
+    let joint: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|row| (row.elements as f64, row.outcome.joint_rate.abs()))
+        .collect();
+    let paper: Vec<(f64, f64)> = r
+        .table1
+        .iter()
+        .filter_map(|e| {
+            let printed: f64 = e.printed.1.parse().ok()?;
+            Some((e.elements as f64, (printed - exact).abs()))
+        })
+        .collect();
+    let (n_last, e_last) = *tip.last().unwrap_or(&(1.0, 1.0));
+    let slope: Vec<(f64, f64)> = [CONVERGENCE_COUNTS[0] as f64, n_last]
+        .iter()
+        // A guide a third below the data, so that both lines show.
+        .map(|&n| (n, e_last * n_last / n / 3.0))
+        .collect();
+    let chart = Chart::new(
+        "Convergence of the FE impulsive solution to Eq. (26)",
+        "number of elements N (−)",
+        "|error| (m/s; rad/s)",
+    )
+    .log_log()
+    .with_y_range(CONVERGENCE_FLOOR, 1.0)
+    .with_series(Series::line_markers("|q̇₆⁺ − q̇₆⁺(Eq. 26)| (m/s)", tip))
+    .with_series(Series::line_markers("|q̇₁⁺| (rad/s; Eq. 26: 0)", joint))
+    .with_series(Series::markers("paper's Table 1, q̇₆⁺ error", paper))
+    .with_series(Series::dashed("slope −1", slope));
+    let counts: Vec<String> = CONVERGENCE_COUNTS.iter().map(|n| n.to_string()).collect();
+    let mut body = figure(
+        "fig-convergence",
+        &chart,
+        &format!(
+            "Error of the FE tip rate q̇<sub>6</sub><sup>+</sup> and the FE joint rate \
+             q̇<sub>1</sub><sup>+</sup> (exactly 0 in the continuous solution) for N = {} \
+             elements, with the paper's printed tip rates. The joint rate falls below {} \
+             rad/s beyond 20 elements and leaves the chart (values in the table).",
+            counts.join(", "),
+            sci(CONVERGENCE_FLOOR, 1)
+        ),
+    )?;
+    let table_rows: Vec<Vec<String>> = rows
+        .iter()
+        .map(|row| {
+            let rich = row.richardson.tip_rate;
+            vec![
+                row.elements.to_string(),
+                num(row.outcome.tip_rate, 10),
+                num(row.error.tip_rate.unwrap_or(f64::NAN), 3),
+                row.order.tip_rate.map_or("–".into(), |p| num(p, 3)),
+                rich.map_or("–".into(), |x| num(x, 10)),
+                rich.map_or("–".into(), |x| num(x - exact, 2)),
+                num(row.outcome.joint_rate, 3),
+            ]
+        })
+        .collect();
+    body.push_str(&table(
+        &[
+            "elements N",
+            "q̇<sub>6</sub><sup>+</sup> (m/s)",
+            "error vs Eq. 26",
+            "observed order",
+            "Richardson estimate",
+            "estimate − Eq. 26",
+            "q̇<sub>1</sub><sup>+</sup> (rad/s)",
+        ],
+        &table_rows,
+    ));
+    if let Some(last) = rows.last() {
+        let _ = writeln!(
+            body,
+            "<p>The tip rate converges at first order in h = l/N (observed order {} between \
+             the last two counts): the continuous solution's velocity field jumps at the tip \
+             (q̇<sub>6</sub><sup>+</sup> ≠ 0 while ẇ<sup>+</sup> = 0 along the link), which C¹ \
+             Hermite elements can only spread over the last element, whose mass is O(h). The \
+             Richardson estimate from the last three FE values alone is {} m/s, {} from Eq. \
+             (26) — an independent check of the closed form. The joint rate decays much \
+             faster: the hub sees the tip through the band of the mass matrix, exponentially \
+             weakly.</p>",
+            last.order.tip_rate.map_or("–".into(), |p| num(p, 3)),
+            last.richardson
+                .tip_rate
+                .map_or("–".into(), |x| minus(num(x, 10))),
+            last.richardson
+                .tip_rate
+                .map_or("–".into(), |x| sci(x - exact, 2)),
+        );
+    }
+    Ok(section(SECTIONS[3].0, &heading(3), &body))
+}
+
+/// 5. Exact and FE natural frequencies after the capture.
+pub fn modes(r: &Results) -> String {
+    let m = &r.modal;
+    let damping = r.scenario.motion.damping;
+    let mut body = format!(
+        "<p>The arm after the capture carries m<sub>e</sub> + m<sub>ob</sub> = {} kg at its \
+         tip. Exact frequencies from the closed-form frequency equations of the continuous \
+         beam (<code>modes::natural_frequencies</code>); FE frequencies from the \
+         {}-element mesh of the finite motion (<code>modes::fe_modes</code>). Joint locked: \
+         the link clamped to the hub. Joint free: the hub inertia J<sub>r</sub> acts on the \
+         root slope, EI W″(0) = −J<sub>r</sub>ω² W′(0); the rigid mode (0 Hz) is left \
+         out.</p>\n",
+        short(m.beam.tip_mass, 6),
+        m.elements
+    );
+    let rows = |t: &super::compute::ModeTable, zeta: bool| -> Vec<Vec<String>> {
+        (0..t.exact.len().min(t.fe.len()))
+            .map(|i| {
+                let mut row = vec![
+                    (i + 1).to_string(),
+                    num(t.exact[i], 8),
+                    num(t.fe[i], 8),
+                    num((t.fe[i] - t.exact[i]) / t.exact[i], 3),
+                ];
+                if zeta {
+                    let w = std::f64::consts::TAU * t.exact[i];
+                    row.push(damping.map_or("–".into(), |d| {
+                        short(
+                            100.0
+                                * (d.mass_coefficient / (2.0 * w)
+                                    + d.stiffness_coefficient * w / 2.0),
+                            3,
+                        )
+                    }));
+                }
+                row
+            })
+            .collect()
+    };
+    body.push_str("<h3>Joint locked</h3>\n");
+    body.push_str(&table(
+        &[
+            "mode",
+            "exact (Hz)",
+            "FE (Hz)",
+            "relative error",
+            "Rayleigh ζ (%) <span class=\"badge\">assumed</span>",
+        ],
+        &rows(&m.locked, true),
+    ));
+    body.push_str("<h3>Joint free</h3>\n");
+    body.push_str(&table(
+        &["mode", "exact (Hz)", "FE (Hz)", "relative error"],
+        &rows(&m.free, false),
+    ));
+    let above = [&m.locked, &m.free]
+        .iter()
+        .all(|t| t.fe.iter().zip(&t.exact).all(|(f, e)| f >= e));
+    let _ = writeln!(
+        body,
+        "<p>The FE model is a conforming Rayleigh–Ritz approximation (consistent mass): its \
+         frequencies {} the exact ones and converge as h⁴. While the joint slips, the hub \
+         turns almost freely (J<sub>r</sub> is small) and the tip vibrates near the first \
+         joint-free frequency, {} Hz — the oscillation of Fig. 2; once the joint sticks, near \
+         the first joint-locked one, {} Hz.</p>",
+        if above {
+            "lie above"
+        } else {
+            "should lie above (here not all do)"
+        },
+        num(m.free.exact[0], 4),
+        num(m.locked.exact[0], 4)
+    );
+    section(SECTIONS[4].0, &heading(4), &body)
+}
+
+/// Samples up to time `end` (with a little slack for the sampling clock).
+fn until(samples: &[Sample], end: f64) -> impl Iterator<Item = &Sample> {
+    let slack = 1e-9 * end.max(1.0);
+    samples.iter().take_while(move |s| s.t <= end + slack)
+}
+
+/// Every k-th sample for a target rate (and the last one).
+fn thinned(samples: &[Sample], sample_rate: f64, target: f64) -> Vec<&Sample> {
+    let k = ((sample_rate / target).round() as usize).max(1);
+    let mut out: Vec<&Sample> = samples.iter().step_by(k).collect();
+    if let Some(last) = samples.last() {
+        if samples.len() % k != 1 && k > 1 {
+            out.push(last);
+        }
+    }
+    out
+}
+
+fn settle(run: &Run) -> String {
+    run.run
+        .summary
+        .settle_time
+        .map_or("–".into(), |t| num(t, 4))
+}
+
+fn failure_note(runs: &[&Run]) -> String {
+    let mut out = String::new();
+    for run in runs {
+        if let Some(f) = &run.run.summary.failure {
+            let _ = writeln!(
+                out,
+                "<p class=\"warning\">{}: the integration stopped at t = {} s: {}.</p>",
+                esc(&run.label),
+                short(f.time, 6),
+                esc(&f.reason)
+            );
+        }
+    }
+    out
+}
+
+/// 6. Figs. 2 and 3 for the four variants, and their table.
+pub fn finite_motion(r: &Results) -> Result<String> {
+    let rate = r.scenario.motion.settings.sample_rate;
+    let tip_end = r.duration.min(1.0);
+    let mut body = format!(
+        "<p>The finite motion after the capture: {} elements, the post-event velocities of \
+         Eq. (26) as initial values (Eq. (27) for variant d), {} s simulated. Four variants of \
+         the default scenario: (a) as shipped, with joint friction and Rayleigh damping; (b) a \
+         frictionless joint; (c) an undamped link; (d) with the detachment impulse of the rail \
+         car (Eq. 27, μ = 0.05, Section 2). The paper's Figs. 2 and 3 print no numbers and the \
+         experimental records are not available, so these figures are a reproduction of the \
+         method, not of the curves.</p>\n",
+        r.scenario.elements,
+        short(r.duration, 4)
+    );
+    let mut tip = Chart::new(
+        format!(
+            "Tip deflection, first {} s after the capture (paper's Fig. 2)",
+            short(tip_end, 3)
+        ),
+        "time t (s)",
+        "tip deflection q₆ (mm)",
+    )
+    .with_x_range(0.0, tip_end);
+    let mut joint = Chart::new(
+        format!(
+            "Joint angle, {} s after the capture (paper's Fig. 3)",
+            short(r.duration, 3)
+        ),
+        "time t (s)",
+        "joint angle q₁ (deg)",
+    )
+    .with_x_range(0.0, r.duration);
+    for (i, run) in r.variants.iter().enumerate() {
+        // (d) nearly covers (a): dashed, so that both show.
+        let style = if i == 3 { Style::Dashed } else { Style::Line };
+        tip = tip.with_series(Series::new(
+            run.label.clone(),
+            until(&run.run.samples, tip_end).map(|s| (s.t, 1e3 * s.tip_deflection)),
+            style,
+        ));
+        joint = joint.with_series(Series::new(
+            run.label.clone(),
+            thinned(&run.run.samples, rate, 50.0)
+                .into_iter()
+                .map(|s| (s.t, s.joint_angle.to_degrees())),
+            style,
+        ));
+    }
+    body.push_str(&figure(
+        "fig-2",
+        &tip,
+        &format!(
+            "Fig. 2: flexural deflection of the tip q<sub>6</sub> (rotating frame) at {} \
+             samples/s.",
+            short(rate, 4)
+        ),
+    )?);
+    body.push_str(&figure(
+        "fig-3",
+        &joint,
+        &format!(
+            "Fig. 3: joint angle q<sub>1</sub> at 50 samples/s. {}",
+            match r.default_run().run.summary.settle_time {
+                Some(t) => format!(
+                    "With friction the joint comes to rest and sticks (from {} s on in the \
+                     default run); without it the captured angular momentum keeps the arm \
+                     turning.",
+                    num(t, 3)
+                ),
+                None => "In this shortened run the joint has not come to rest yet; without \
+                         friction the captured angular momentum keeps the arm turning."
+                    .to_string(),
+            }
+        ),
+    )?);
+    let rows: Vec<Vec<String>> = r
+        .variants
+        .iter()
+        .map(|run| {
+            let s = &run.run.summary;
+            vec![
+                esc(&run.label),
+                num(1e3 * s.peak_tip_deflection, 5),
+                settle(run),
+                format!(
+                    "{} ({} rad)",
+                    num(s.final_joint_angle.to_degrees(), 5),
+                    num(s.final_joint_angle, 5)
+                ),
+                format!("{} ({})", s.accepted_steps, s.rejected_steps),
+                s.rhs_evaluations.to_string(),
+                num(run.wall, 3),
+            ]
+        })
+        .collect();
+    body.push_str(&table(
+        &[
+            "variant",
+            "peak tip deflection (mm)",
+            "settle time (s)",
+            "final joint angle (deg)",
+            "steps accepted (rejected)",
+            "RHS evaluations",
+            "wall time (s)",
+        ],
+        &rows,
+    ));
+    let _ = writeln!(
+        body,
+        "<p class=\"note\">Settle time: when the joint sticks for the rest of the run (– if it \
+         is moving at the end). Wall time of each run while the {} runs of this report share \
+         {} threads.</p>",
+        r.variants.len() + r.models.len() + r.kane_runs.len(),
+        r.threads
+    );
+    body.push_str(&failure_note(&r.variants.iter().collect::<Vec<_>>()));
+    body.push_str(&comparison(r));
+    Ok(section(SECTIONS[5].0, &heading(5), &body))
+}
+
+/// Half the peak-to-peak tip deflection over the last fifth of `[0, end]`, m.
+fn late_amplitude(samples: &[Sample], end: f64) -> f64 {
+    let (lo, hi) = until(samples, end)
+        .filter(|s| s.t >= 0.8 * end)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+            (lo.min(s.tip_deflection), hi.max(s.tip_deflection))
+        });
+    0.5 * (hi - lo)
+}
+
+/// What the variants show, in words from the numbers.
+fn comparison(r: &Results) -> String {
+    let [a, b, c, d] = [0, 1, 2, 3].map(|i| &r.variants[i].run.summary);
+    let change = |x: f64| {
+        let p = 100.0 * (x - a.peak_tip_deflection) / a.peak_tip_deflection;
+        format!(
+            "{}{} %",
+            if p >= 0.0 { "+" } else { "−" },
+            short(p.abs(), 3)
+        )
+    };
+    let deg = |x: f64| num(x.to_degrees(), 4).replace('-', "−");
+    let mut out = String::from("<p>");
+    let _ = write!(
+        out,
+        "The detachment impulse (d) raises the peak tip deflection from {} mm to {} mm ({}), \
+         the direction the paper reports: with it, its computed tip deflection came close to \
+         the experiment's in magnitude. ",
+        num(1e3 * a.peak_tip_deflection, 4),
+        num(1e3 * d.peak_tip_deflection, 4),
+        change(d.peak_tip_deflection)
+    );
+    let friction_effect = (b.final_joint_angle - a.final_joint_angle)
+        .abs()
+        .to_degrees();
+    let damping_effect = (c.final_joint_angle - a.final_joint_angle)
+        .abs()
+        .to_degrees();
+    let _ = write!(
+        out,
+        "On the joint angle, friction decides: without it (b) the arm ends at {}° instead of \
+         {}°, while without Rayleigh damping (c) it ends at {}°, {}° away. ",
+        deg(b.final_joint_angle),
+        deg(a.final_joint_angle),
+        deg(c.final_joint_angle),
+        short(damping_effect, 3)
+    );
+    if damping_effect < 0.1 * friction_effect {
+        out.push_str(
+            "This is the paper's finding that friction is the dominant means of energy loss \
+             and that Rayleigh damping influences the behaviour only slightly. ",
+        );
+    } else {
+        out.push_str(
+            "Unlike the paper's finding, Rayleigh damping matters here about as much as \
+             friction. ",
+        );
+    }
+    let tip_end = r.duration.min(1.0);
+    let amplitude = |i: usize| 1e3 * late_amplitude(&r.variants[i].run.samples, tip_end);
+    let peak_change = change(c.peak_tip_deflection);
+    let _ = write!(
+        out,
+        "The link's own vibration does feel the damping: its peak is {} {} without it, and \
+         over {}–{} s its amplitude is {} mm against {} mm with it (Fig. 2).",
+        peak_change.trim_start_matches(['+', '−']),
+        if c.peak_tip_deflection >= a.peak_tip_deflection {
+            "higher"
+        } else {
+            "lower"
+        },
+        short(0.8 * tip_end, 3),
+        short(tip_end, 3),
+        num(amplitude(2), 3),
+        num(amplitude(0), 3)
+    );
+    out.push_str("</p>\n");
+    let (va, vc) = (&r.variants[0], &r.variants[2]);
+    let steps =
+        |run: &Run| (run.run.summary.accepted_steps + run.run.summary.rejected_steps) as f64;
+    if steps(vc) > 2.0 * steps(va) {
+        let _ = writeln!(
+            out,
+            "<p>The undamped run costs {} times the steps of the default one: the link's \
+             vibration, no longer damped, keeps bringing the joint rate into the stick band, \
+             and the joint switches between stick and slip {} times ({} in the default run), \
+             each switch a located event and a restart of the integrator.</p>",
+            short(steps(vc) / steps(va), 2),
+            c.stick_slip_switches,
+            a.stick_slip_switches
+        );
+    }
+    out
+}
+
+/// Relative energy and momentum residuals of a run.
+fn residual_chart(run: &Run) -> Chart {
+    let samples = &run.run.samples;
+    let s = &run.run.summary;
+    let e_scale = samples
+        .iter()
+        .map(|x| x.kinetic_energy + x.strain_energy)
+        .fold(s.initial_energy.abs(), f64::max)
+        .max(f64::MIN_POSITIVE);
+    let h_scale = samples
+        .iter()
+        .map(|x| x.angular_momentum.abs())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    Chart::new(
+        "Energy and momentum balance residuals of the default run",
+        "time t (s)",
+        "relative residual (−)",
+    )
+    .with_y_scale(Scale::Log10)
+    .with_series(Series::line(
+        "|E − W − E(0)| / max E",
+        samples
+            .iter()
+            .map(|x| (x.t, x.energy_balance.abs() / e_scale)),
+    ))
+    .with_series(Series::line(
+        "|H − A − H(0)| / max |H|",
+        samples
+            .iter()
+            .map(|x| (x.t, x.momentum_balance.abs() / h_scale)),
+    ))
+    .with_x_range(0.0, s.final_time.max(f64::MIN_POSITIVE))
+}
+
+/// Formats an inertial pair (x0, y0).
+fn pair(v: [f64; 2], digits: usize) -> String {
+    format!("({}, {})", num(v[0], digits), num(v[1], digits))
+}
+
+/// 7. Energy, balances and the event's before/after.
+pub fn diagnostics(r: &Results) -> Result<String> {
+    let run = r.default_run();
+    let samples = &run.run.samples;
+    let mut body = String::from(
+        "<p>The finite motion carries two quadratures beside the state: W, the work of the \
+         hub torque minus the Rayleigh damping loss, and A, the angular impulse of the hub \
+         torque. Then E − W = E(0) and H − A = H(0) hold exactly for every model, with \
+         friction and damping on: their residuals measure the integration error alone. The \
+         drifts |E − E(0)| and |H − H(0)| are what the joint friction (and, for E, the \
+         damping) takes out; they would vanish only for a frictionless, undamped, torque-free \
+         arm.</p>\n",
+    );
+    let energy = Chart::new(
+        "Energy of the arm and object, default run",
+        "time t (s)",
+        "energy (J)",
+    )
+    .with_series(Series::line(
+        "kinetic",
+        samples.iter().map(|s| (s.t, s.kinetic_energy)),
+    ))
+    .with_series(Series::line(
+        "strain",
+        samples.iter().map(|s| (s.t, s.strain_energy)),
+    ))
+    .with_series(Series::dashed(
+        "total",
+        samples
+            .iter()
+            .map(|s| (s.t, s.kinetic_energy + s.strain_energy)),
+    ))
+    .with_x_range(0.0, r.duration);
+    body.push_str(&figure(
+        "fig-energy",
+        &energy,
+        "Kinetic energy (arm with the captured object), strain energy of the link and their \
+         sum for the default run (a).",
+    )?);
+    body.push_str(&figure(
+        "fig-balance",
+        &residual_chart(run),
+        "Relative residuals of the energy balance E − W = E(0) and of the momentum balance \
+         H − A = H(0) (about the joint), default run (a). Exact zeros are not drawn on the \
+         log axis.",
+    )?);
+    let summaries: Vec<_> = r.variants.iter().map(|v| &v.run.summary).collect();
+    type Getter = fn(&flexarm::dynamics::Summary) -> String;
+    let lines: [(&str, Getter); 9] = [
+        ("energy E(0) after the event (J)", |s| {
+            num(s.initial_energy, 6)
+        }),
+        ("energy at the end (J)", |s| num(s.final_energy, 6)),
+        ("energy drift max|E − E(0)| / max E", |s| {
+            num(s.energy_drift, 3)
+        }),
+        ("energy-balance error max|E − W − E(0)| / max E", |s| {
+            num(s.energy_balance_error, 3)
+        }),
+        ("angular momentum H(0) (kg m²/s)", |s| {
+            num(s.initial_angular_momentum, 6)
+        }),
+        ("momentum drift max|H − H(0)| / max|H|", |s| {
+            num(s.momentum_drift, 3)
+        }),
+        (
+            "momentum-balance error max|H − A − H(0)| / max|H|",
+            |s| num(s.momentum_balance_error, 3),
+        ),
+        ("stick/slip switches", |s| s.stick_slip_switches.to_string()),
+        ("stick resets (total impulse, N m s)", |s| {
+            format!("{} ({})", s.stick_resets, num(s.reset_impulse_total, 2))
+        }),
+    ];
+    let rows: Vec<Vec<String>> = lines
+        .iter()
+        .map(|(name, get)| {
+            let mut row = vec![esc(name)];
+            row.extend(summaries.iter().map(|s| get(s)));
+            row
+        })
+        .collect();
+    let header: Vec<String> = std::iter::once("quantity".to_string())
+        .chain(r.variants.iter().map(|v| esc(&v.label)))
+        .collect();
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    body.push_str(&table(&header, &rows));
+
+    let (e0, h0) = (
+        run.run.summary.initial_energy,
+        run.run.summary.initial_angular_momentum,
+    );
+    let (t_plus, h_plus) = (
+        r.events.continuous.energy_after,
+        r.events.continuous.angular_momentum_after,
+    );
+    let _ = writeln!(
+        body,
+        "<p>The finite motion starts from the continuous post-event velocities interpolated \
+         onto the {}-element mesh (Section 2). That initial state carries E(0) = {} J, {} % \
+         above the event's T<sup>+</sup> = {} J, and H(0) = {} kg m²/s, {} % above its \
+         H<sup>+</sup> = {} kg m²/s: the interpolation spreads the tip's velocity jump over the \
+         last element (ẇ<sup>+</sup> ramps from 0 to q̇<sub>6</sub><sup>+</sup>), where the \
+         continuous solution confines it to the tip. The FE impulsive solution on the same \
+         mesh (<code>initial_state = \"finite_element\"</code>) starts from the FE column's \
+         T<sup>+</sup> and H<sup>+</sup> instead.</p>",
+        r.scenario.elements,
+        num(e0, 6),
+        short(100.0 * (e0 / t_plus - 1.0), 3),
+        num(t_plus, 6),
+        num(h0, 6).replace('-', "−"),
+        short(100.0 * (h0 / h_plus - 1.0), 3),
+        num(h_plus, 6).replace('-', "−"),
+    );
+    body.push_str("<h3>The impulsive event</h3>\n");
+    let e = &r.events;
+    let outcomes: [&Outcome; 4] = [&e.continuous, &e.fe, &e.continuous_detached, &e.fe_detached];
+    type OutcomeGetter = fn(&Outcome) -> String;
+    let lines: [(&str, OutcomeGetter); 11] = [
+        ("joint rate q̇₁⁺ (rad/s)", |o| num(o.joint_rate, 8)),
+        ("tip rate q̇₆⁺ (m/s)", |o| num(o.tip_rate, 8)),
+        ("object velocity after, inertial (m/s)", |o| {
+            pair(o.object_velocity, 6)
+        }),
+        ("contact impulse Λ on the object (N s)", |o| {
+            pair(o.contact_impulse, 6)
+        }),
+        ("joint reaction impulse on the arm (N s)", |o| {
+            pair(o.joint_reaction_impulse, 6)
+        }),
+        ("kinetic energy before T⁻ (J)", |o| {
+            num(o.energy_before, 8)
+        }),
+        ("kinetic energy after T⁺ (J)", |o| num(o.energy_after, 8)),
+        ("energy lost in the event (%)", |o| {
+            num(
+                100.0 * (o.energy_before - o.energy_after) / o.energy_before,
+                6,
+            )
+        }),
+        ("angular momentum before H⁻ (kg m²/s)", |o| {
+            num(o.angular_momentum_before, 8)
+        }),
+        ("angular momentum after H⁺ (kg m²/s)", |o| {
+            num(o.angular_momentum_after, 8)
+        }),
+        ("H⁺ − H⁻ (kg m²/s)", |o| {
+            num(o.angular_momentum_after - o.angular_momentum_before, 3)
+        }),
+    ];
+    let rows: Vec<Vec<String>> = lines
+        .iter()
+        .map(|(name, get)| {
+            let mut row = vec![esc(name)];
+            row.extend(outcomes.iter().map(|o| get(o)));
+            row
+        })
+        .collect();
+    let fe = format!("FE, {} elements", r.scenario.elements);
+    body.push_str(&table(
+        &[
+            "quantity",
+            "continuous (Eq. 26)",
+            &fe,
+            "continuous + detachment (Eq. 27)",
+            &format!("{fe} + detachment"),
+        ],
+        &rows,
+    ));
+    let arm = &r.scenario.problem.arm;
+    let m_ob = r.scenario.problem.object.mass().unwrap_or(f64::NAN);
+    let v3 = r.scenario.problem.object.velocity[1];
+    let d = &e.continuous_detached;
+    let mu = DETACHMENT_COEFFICIENT;
+    // Along the object's approach velocity (here −y0).
+    let v = r.scenario.problem.object.velocity;
+    let i_q3 = mu * d.contact_impulse[0].hypot(d.contact_impulse[1]) * v3 / v[0].hypot(v[1]);
+    let eq27 = m_ob / (arm.tip_mass + m_ob) * (v3 + i_q3 / m_ob);
+    let _ = writeln!(
+        body,
+        "<p>The capture is perfectly inelastic: in the continuous model it dissipates the \
+         fraction m<sub>e</sub>/(m<sub>e</sub> + m<sub>ob</sub>) = {} % of the object's \
+         energy. Without impressed impulses the angular momentum about the joint is \
+         conserved (the bearing's reaction has no moment about it); the detachment impulse \
+         I<sub>q3</sub> = {} N s on the object changes it by l·I<sub>q3</sub> = {} kg m²/s. \
+         Eq. (27) with that impulse gives q̇<sub>6</sub><sup>+</sup> = m<sub>ob</sub>/(m<sub>e</sub> \
+         + m<sub>ob</sub>)·(q̇<sub>3</sub><sup>−</sup> + I<sub>q3</sub>/m<sub>ob</sub>) = {} m/s, \
+         against {} m/s from the general solver.</p>",
+        short(100.0 * arm.tip_mass / (arm.tip_mass + m_ob), 4),
+        minus(num(i_q3, 6)),
+        minus(num(arm.length * i_q3, 6)),
+        minus(num(eq27, 10)),
+        minus(num(d.tip_rate, 10)),
+    );
+    Ok(section(SECTIONS[6].0, &heading(6), &body))
+}
+
+/// 8. The three kinetic-energy models, and the spin-up benchmark.
+pub fn model_choice(r: &Results) -> Result<String> {
+    let mut body = String::from(
+        "<p>The equations of finite motion depend on how much of the kinetic energy's \
+         configuration dependence is kept (<code>dynamics::Model</code>): \
+         <b>linear</b> — the constant mass matrix of the undeformed arm, the default here; \
+         <b>paper</b> — Eq. (15) as printed, whose ρA∫w² dx and m<sub>e</sub>q<sub>6</sub>² \
+         terms make the hub inertia grow with the deflection and add the centrifugal load \
+         q̇<sub>1</sub>²M d; <b>stiffened</b> — Eq. (15) plus the second-order foreshortening \
+         of the inextensible link, −½q̇<sub>1</sub>² dᵀK<sub>G</sub>d, the geometric \
+         stiffening of a spinning beam.</p>\n",
+    );
+    let linear = r.default_run();
+    let models: Vec<&Run> = std::iter::once(linear).chain(r.models.iter()).collect();
+    let names = ["linear (default)", "paper (Eq. 15)", "stiffened"];
+    let a = &linear.run.summary;
+    let rows: Vec<Vec<String>> = models
+        .iter()
+        .zip(names)
+        .map(|(run, name)| {
+            let s = &run.run.summary;
+            vec![
+                esc(name),
+                num(1e3 * s.peak_tip_deflection, 7),
+                num(relative(s.peak_tip_deflection, a.peak_tip_deflection), 2),
+                num(s.final_joint_angle.to_degrees(), 7),
+                num(relative(s.final_joint_angle, a.final_joint_angle), 2),
+                num(run.wall, 3),
+            ]
+        })
+        .collect();
+    body.push_str(&table(
+        &[
+            "model, default scenario",
+            "peak tip deflection (mm)",
+            "vs linear (rel.)",
+            "final joint angle (deg)",
+            "vs linear (rel.)",
+            "wall time (s)",
+        ],
+        &rows,
+    ));
+    let spread = models
+        .iter()
+        .map(|run| {
+            let s = &run.run.summary;
+            relative(s.peak_tip_deflection, a.peak_tip_deflection)
+                .max(relative(s.final_joint_angle, a.final_joint_angle))
+        })
+        .fold(0.0, f64::max);
+    let _ = writeln!(
+        body,
+        "<p>{} (largest relative difference from the linear model {} %). The linear model, \
+         the default here, leaves out the kinetic-energy terms quadratic in the deflection; \
+         they matter when the arm spins fast compared with its first frequency, as \
+         below.</p>",
+        if spread < 0.02 {
+            "On the paper's experiment the arm turns slowly and the three models agree closely"
+        } else {
+            "On the paper's experiment the models differ noticeably"
+        },
+        short(100.0 * spread, 2)
+    );
+    body.push_str(&failure_note(&models));
+
+    let kane = &r.kane;
+    let spin = match kane.motion.hub {
+        flexarm::dynamics::HubMotion::SpinUp {
+            spin_rate,
+            spin_up_time,
+        } => format!(
+            "driven to {} rad/s over {} s, then held",
+            short(spin_rate, 4),
+            short(spin_up_time, 4)
+        ),
+        flexarm::dynamics::HubMotion::Free => "free".into(),
+    };
+    let arm = &kane.problem.arm;
+    let _ = writeln!(
+        body,
+        "<h3>The spin-up benchmark of Kane, Ryan and Banerjee (1987)</h3>\n<p>A {} m \
+         cantilever (ρA = {} kg/m, EI = {} N m², no tip mass) on a hub {} \
+         (<code>scenarios/kane-spin-up.toml</code>, {} elements, {} s). Its first cantilever \
+         frequency, {} rad/s, is below the final spin rate: without geometric stiffening the \
+         centrifugal term q̇<sub>1</sub>²M d acts as a negative stiffness, which overcomes \
+         the beam's own once the spin rate passes that frequency.</p>",
+        short(arm.length, 4),
+        short(arm.linear_density, 4),
+        sci(arm.flexural_rigidity(), 3),
+        spin,
+        kane.elements,
+        short(kane.motion.settings.duration, 4),
+        num(r.kane_first_frequency, 3)
+    );
+    let rows: Vec<Vec<String>> = r
+        .kane_runs
+        .iter()
+        .map(|run| {
+            let s = &run.run.summary;
+            let last = run
+                .run
+                .samples
+                .last()
+                .map_or(f64::NAN, |x| x.tip_deflection);
+            vec![
+                esc(&run.label),
+                num(s.peak_tip_deflection, 4),
+                num(last, 4),
+                format!("{} ({})", s.accepted_steps, s.rejected_steps),
+                num(run.wall, 3),
+            ]
+        })
+        .collect();
+    body.push_str(&table(
+        &[
+            "model, spin-up",
+            "peak tip deflection (m)",
+            "tip deflection at the end (m)",
+            "steps accepted (rejected)",
+            "wall time (s)",
+        ],
+        &rows,
+    ));
+    body.push_str(&failure_note(&r.kane_runs.iter().collect::<Vec<_>>()));
+    let mut chart = Chart::new(
+        "Spin-up benchmark: tip deflection, paper vs stiffened model",
+        "time t (s)",
+        "|tip deflection q₆| (m)",
+    )
+    .with_y_scale(Scale::Log10);
+    let mut peak: f64 = 0.0;
+    for run in &r.kane_runs {
+        peak = peak.max(run.run.summary.peak_tip_deflection);
+        chart = chart.with_series(Series::line(
+            run.label.clone(),
+            run.run
+                .samples
+                .iter()
+                .map(|s| (s.t, s.tip_deflection.abs())),
+        ));
+    }
+    if peak.is_finite() && peak > 1e-6 {
+        chart = chart.with_y_range(1e-6, 10.0 * peak);
+    }
+    body.push_str(&figure(
+        "fig-spin-up",
+        &chart,
+        "Magnitude of the tip deflection during the spin-up (log scale).",
+    )?);
+    if let [paper, stiffened] = &r.kane_runs[..] {
+        let (p, s) = (
+            paper.run.summary.peak_tip_deflection,
+            stiffened.run.summary.peak_tip_deflection,
+        );
+        let verdict = if !(p.is_finite()) || p > 100.0 * s {
+            format!(
+                "The paper model diverges: its peak tip deflection, {} m, is {} times the \
+                 stiffened model's {} m and physically meaningless for a {} m beam. Eq. (15) \
+                 is fine for the slow motion of the paper's experiment, but a spinning arm \
+                 needs the stiffened model.",
+                sci(p, 3),
+                sci(p / s, 2),
+                num(s, 4),
+                short(arm.length, 4)
+            )
+        } else {
+            format!(
+                "Here the paper model stays within a factor {} of the stiffened one (peak {} m \
+                 against {} m).",
+                num(p / s, 3),
+                num(p, 4),
+                num(s, 4)
+            )
+        };
+        let _ = writeln!(body, "<p>{verdict}</p>");
+    }
+    Ok(section(SECTIONS[7].0, &heading(7), &body))
+}
+
+/// The footer: how the page was made.
+pub fn footer(r: &Results, version: &str) -> String {
+    format!(
+        "<footer class=\"meta\">Generated by <code>flexarm report{}</code> (flexarm {}). \
+         Self-contained: inline CSS and SVG, no network resources.</footer>\n",
+        if r.quick { " --quick" } else { "" },
+        esc(version)
+    )
+}

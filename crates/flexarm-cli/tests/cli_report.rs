@@ -1,0 +1,472 @@
+//! End-to-end checks of `flexarm report`: the page (every section, Table 1's values,
+//! inline SVG figures, no network resource), then the page in headless Chromium: it
+//! loads without script errors and every figure has a non-zero box (the page's own
+//! render check, read from the DOM and the console), and a screenshot at a fixed size
+//! shows it.
+//!
+//! Chromium is Debian's package at /usr/bin/chromium (`scripts/install-chromium.sh`).
+//! Without it the browser checks are skipped with a message on stderr, unless
+//! `FLEXARM_REQUIRE_CHROMIUM=1` (as in CI), which makes its absence a failure.
+
+use std::fs::{self, File};
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitStatus, Output, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+
+/// Longest time one Chromium run may take before it is killed.
+const CHROMIUM_TIMEOUT: Duration = Duration::from_secs(90);
+
+/// The screenshot's window size.
+const WINDOW: (u32, u32) = (1280, 2400);
+
+/// The section ids, in order.
+const SECTIONS: [&str; 8] = [
+    "about",
+    "parameters",
+    "table-1",
+    "convergence",
+    "modes",
+    "finite-motion",
+    "diagnostics",
+    "model-choice",
+];
+
+/// A fresh scratch directory for this test process.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("flexarm-report-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn flexarm(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flexarm"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the binary runs")
+}
+
+/// The report, generated once (`--quick`) for all the tests of this file.
+struct Report {
+    dir: PathBuf,
+    html: String,
+    stdout: String,
+}
+
+fn report() -> &'static Report {
+    static REPORT: OnceLock<Report> = OnceLock::new();
+    REPORT.get_or_init(|| {
+        let dir = scratch("page");
+        let started = Instant::now();
+        let out = flexarm(&["report", "--quick", "--out", "out"], &dir);
+        let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+        assert!(
+            out.status.success(),
+            "flexarm report failed: {}\n{stdout}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        eprintln!(
+            "flexarm report --quick: {:.2} s; {}",
+            started.elapsed().as_secs_f64(),
+            stdout.trim()
+        );
+        let dir = dir.join("out");
+        let html = fs::read_to_string(dir.join("index.html")).expect("index.html written");
+        Report { dir, html, stdout }
+    })
+}
+
+/// The HTML of one `<section>`.
+fn section<'a>(html: &'a str, id: &str) -> &'a str {
+    let open = format!("<section id=\"{id}\">");
+    let start = html
+        .find(&open)
+        .unwrap_or_else(|| panic!("section {id} missing"));
+    let end = html[start..].find("</section>").expect("section closes") + start;
+    &html[start..end]
+}
+
+#[test]
+fn prints_the_path_and_the_wall_time() {
+    let r = report();
+    let line = r.stdout.lines().next().unwrap_or("");
+    assert!(
+        line.starts_with("wrote out/index.html (") && line.contains(" kB) in "),
+        "{line}"
+    );
+    assert!(line.contains(" s (computations "), "{line}");
+    let leftovers: Vec<_> = fs::read_dir(&r.dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(
+        leftovers,
+        ["index.html"],
+        "only the page, no temporary file"
+    );
+}
+
+#[test]
+fn has_every_section_in_order_with_a_heading() {
+    let html = &report().html;
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    assert!(html.trim_end().ends_with("</html>"));
+    let mut last = 0;
+    for (i, id) in SECTIONS.iter().enumerate() {
+        let at = html
+            .find(&format!("<section id=\"{id}\">"))
+            .unwrap_or_else(|| panic!("section {id} missing"));
+        assert!(at > last, "section {id} out of order");
+        last = at;
+        let s = section(html, id);
+        assert!(s.contains(&format!("<h2>{}. ", i + 1)), "heading of {id}");
+        assert!(
+            html.contains(&format!("<a href=\"#{id}\">")),
+            "contents link to {id}"
+        );
+    }
+    // Header: title, citation, version, date.
+    assert!(html.contains("<h1>Impulsive dynamics of a flexible arm"));
+    assert!(html.contains("Kövecses, W. L. Cleghorn"));
+    assert!(html.contains("<i>Journal of Sound and Vibration</i> 269 (2004) 183–195"));
+    assert!(html.contains(&format!("flexarm {}", env!("CARGO_PKG_VERSION"))));
+    assert!(html.contains(" (UTC)"));
+    assert!(html.contains("Quick mode"), "a quick page says so");
+}
+
+#[test]
+fn table_1_shows_the_paper_ours_and_the_exact_values() {
+    let t = section(&report().html, "table-1");
+    // The paper's printed values.
+    for printed in [
+        "-0.002694259",
+        "-1.34875e-6",
+        "-1.10525e-9",
+        "-1.73e-12",
+        "-0.356824511",
+        "-0.360333552",
+        "-0.360856424",
+        "-0.361117939",
+        "-0.361904762",
+    ] {
+        assert!(t.contains(printed), "paper's {printed}");
+    }
+    // Ours (and the exact FE values, which agree to all ten digits).
+    for ours in [
+        "-0.002694258616",
+        "-1.348756303e-6",
+        "-1.105910026e-9",
+        "-1.138770852e-12",
+        "-0.3568245108",
+        "-0.3603335523",
+        "-0.3608564237",
+        "-0.3611179391",
+        "-0.3619047619",
+    ] {
+        assert!(t.matches(ours).count() >= 1, "ours {ours}");
+    }
+    assert_eq!(t.matches("-1.105910026e-9").count(), 2, "ours and exact");
+    // Four tip rates, two joint rates and the continuous tip rate agree; the two
+    // round-off joint rates are marked as such; nothing disagrees.
+    assert_eq!(
+        t.matches("title=\"agrees in every printed digit\"").count(),
+        7
+    );
+    assert_eq!(t.matches("title=\"at the paper's round-off\"").count(), 2);
+    assert!(!t.contains("title=\"differs\""));
+    assert!(t.contains("6 of the 6 printed entries"));
+}
+
+#[test]
+fn the_other_sections_carry_their_numbers() {
+    let html = &report().html;
+    let p = section(html, "parameters");
+    for value in ["0.725", "0.874", "1.3233", "0.55", "17.355", "1.05"] {
+        assert!(p.contains(value), "parameter {value}");
+    }
+    // Every value the paper does not give is marked.
+    assert!(p.contains("Assumed, not given in the paper"));
+    for assumed in [
+        "0.08 N m",
+        "0.1 N m",
+        "0.005 N m s/rad",
+        "0.001 rad/s",
+        "α = 0.2 1/s",
+        "rtol = 1×10<sup>−8</sup>",
+        "linear: the constant mass matrix",
+        "interpolated onto the",
+        "at rest, undeformed",
+        "μ<sub>s</sub> = 0.05",
+    ] {
+        let at = p
+            .find(assumed)
+            .unwrap_or_else(|| panic!("assumed {assumed}"));
+        let row = p[..at].rfind("<tr").unwrap();
+        assert!(
+            p[row..at].starts_with("<tr class=\"assumed\">"),
+            "{assumed} in an assumed row"
+        );
+    }
+    let c = section(html, "convergence");
+    assert!(c.contains("<td>10000</td>"));
+    assert!(c.contains("1.000"), "first order");
+    let m = section(html, "modes");
+    assert!(m.contains("Joint locked") && m.contains("Joint free"));
+    assert!(m.contains("1.6982963"), "first locked frequency, Hz");
+    let f = section(html, "finite-motion");
+    for variant in [
+        "(a) default",
+        "(b) no friction",
+        "(c) no damping",
+        "(d) detachment",
+    ] {
+        assert!(f.contains(variant), "variant {variant}");
+    }
+    let d = section(html, "diagnostics");
+    assert!(d.contains("energy-balance error") && d.contains("momentum-balance error"));
+    assert!(d.contains("-0.27550000"), "angular momentum of the event");
+    let k = section(html, "model-choice");
+    assert!(k.contains("stiffened") && k.contains("paper (Eq. 15)"));
+    assert!(k.contains("The paper model diverges"));
+}
+
+#[test]
+fn is_self_contained_with_inline_svg_figures() {
+    let html = &report().html;
+    assert!(!html.contains("http://") && !html.contains("https://"));
+    for tag in [
+        "<img", "<link", "<iframe", "<object", "<embed", " src=", "url(",
+    ] {
+        assert!(!html.contains(tag), "{tag}");
+    }
+    assert!(html.contains("Content-Security-Policy\" content=\"default-src 'none'"));
+    let figures = html.matches("<figure").count();
+    let svgs: Vec<&str> = html.split("<svg ").skip(1).collect();
+    assert!(figures >= 6, "{figures} figures");
+    assert_eq!(svgs.len(), figures, "one inline SVG per figure");
+    for (i, svg) in svgs.iter().enumerate() {
+        let body = &svg[..svg.find("</svg>").expect("svg closes")];
+        assert!(body.contains("viewBox=\""), "figure {i}: viewBox");
+        assert!(body.contains("<title>"), "figure {i}: title");
+        assert!(
+            body.matches("<polyline").count() > 10,
+            "figure {i}: has lines"
+        );
+        assert!(body.matches("<text").count() > 5, "figure {i}: has labels");
+        assert!(body.len() > 5_000, "figure {i}: {} bytes", body.len());
+    }
+}
+
+#[test]
+fn refuses_an_output_path_that_is_a_file() {
+    let dir = scratch("refuse");
+    fs::write(dir.join("taken"), "x").unwrap();
+    let out = flexarm(&["report", "--quick", "--out", "taken"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("error: cannot create output directory taken"),
+        "{stderr}"
+    );
+}
+
+// ---- Headless Chromium -------------------------------------------------------------
+
+/// Whether the browser checks run: Chromium is there, or required (then its absence
+/// fails).
+fn chromium_available() -> bool {
+    if Path::new(CHROMIUM).exists() {
+        return true;
+    }
+    if std::env::var("FLEXARM_REQUIRE_CHROMIUM").is_ok_and(|v| v == "1") {
+        panic!(
+            "FLEXARM_REQUIRE_CHROMIUM=1 but {CHROMIUM} is missing: run scripts/install-chromium.sh"
+        );
+    }
+    eprintln!("skipped: {CHROMIUM} not found (scripts/install-chromium.sh installs it)");
+    false
+}
+
+/// What one Chromium run printed.
+struct Browser {
+    status: ExitStatus,
+    stdout: String,
+    stderr: String,
+}
+
+/// Runs headless Chromium with a fresh profile in `work`, killing its process group
+/// after `CHROMIUM_TIMEOUT` (None then).
+fn chromium_once(work: &Path, args: &[String]) -> Option<Browser> {
+    let profile = work.join("profile");
+    let _ = fs::remove_dir_all(&profile);
+    fs::create_dir_all(&profile).unwrap();
+    let (out_path, err_path) = (work.join("stdout.txt"), work.join("stderr.txt"));
+    let mut child = Command::new(CHROMIUM)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+            "--enable-logging=stderr",
+            "--v=0",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(File::create(&out_path).unwrap())
+        .stderr(File::create(&err_path).unwrap())
+        .process_group(0)
+        .spawn()
+        .expect("chromium starts");
+    let deadline = Instant::now() + CHROMIUM_TIMEOUT;
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if Instant::now() > deadline {
+            // Still running, so its process group (its own id) is ours: end the browser
+            // and its helper processes.
+            let _ = Command::new("kill")
+                .args(["-KILL", &format!("-{}", child.id())])
+                .stderr(Stdio::null())
+                .status();
+            let _ = child.wait();
+            eprintln!("chromium timed out after {CHROMIUM_TIMEOUT:?}");
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let _ = fs::remove_dir_all(&profile);
+    Some(Browser {
+        status,
+        stdout: fs::read_to_string(&out_path).unwrap_or_default(),
+        stderr: fs::read_to_string(&err_path).unwrap_or_default(),
+    })
+}
+
+/// Runs Chromium until `done` accepts the result, at most twice (a first start on a
+/// busy machine may time out).
+fn chromium(work: &Path, args: &[String], done: impl Fn(&Browser) -> bool) -> Browser {
+    for attempt in 1..=2 {
+        if let Some(b) = chromium_once(work, args) {
+            if done(&b) || attempt == 2 {
+                return b;
+            }
+            eprintln!("chromium attempt {attempt} incomplete: {}", b.status);
+        }
+    }
+    panic!("chromium did not finish in two attempts");
+}
+
+fn page_url() -> String {
+    let path = fs::canonicalize(report().dir.join("index.html")).unwrap();
+    format!("file://{}", path.display())
+}
+
+#[test]
+fn loads_in_headless_chromium_without_errors_and_draws_every_figure() {
+    let html = &report().html;
+    if !chromium_available() {
+        return;
+    }
+    let work = scratch("dom");
+    let args = vec![
+        "--virtual-time-budget=5000".to_string(),
+        "--dump-dom".to_string(),
+        page_url(),
+    ];
+    let b = chromium(&work, &args, |b| b.stdout.contains("data-render-check="));
+    assert!(b.status.success(), "chromium: {}\n{}", b.status, b.stderr);
+    let svgs = html.matches("<svg ").count();
+    let expected = format!("ok svg={svgs} empty=0 errors=0");
+    assert!(
+        b.stdout
+            .contains(&format!("data-render-check=\"{expected}\"")),
+        "render check in the DOM: {}",
+        b.stdout
+            .split("data-render-check=")
+            .nth(1)
+            .map_or("(none)", |s| &s[..s.len().min(60)])
+    );
+    // The page's own console line arrived (so console output is captured), and it is
+    // the only console output: no script error, no refused resource.
+    let console: Vec<&str> = b
+        .stderr
+        .lines()
+        .filter(|l| l.contains(":CONSOLE"))
+        .collect();
+    assert!(
+        console
+            .iter()
+            .any(|l| l.contains(&format!("flexarm-report-check: {expected}"))),
+        "console marker missing:\n{}",
+        b.stderr
+    );
+    assert_eq!(
+        console.len(),
+        1,
+        "other console output:\n{}",
+        console.join("\n")
+    );
+    for bad in ["Uncaught", "Refused to", "Content Security Policy"] {
+        assert!(!b.stderr.contains(bad), "{bad}:\n{}", b.stderr);
+    }
+}
+
+#[test]
+fn screenshot_in_headless_chromium_has_the_window_size_and_shows_the_page() {
+    report();
+    if !chromium_available() {
+        return;
+    }
+    let work = scratch("shot");
+    let png = work.join("report.png");
+    let args = vec![
+        format!("--window-size={},{}", WINDOW.0, WINDOW.1),
+        format!("--screenshot={}", png.display()),
+        page_url(),
+    ];
+    let b = chromium(&work, &args, |_| png.exists());
+    assert!(b.status.success(), "chromium: {}\n{}", b.status, b.stderr);
+    let img = image::open(&png)
+        .unwrap_or_else(|e| panic!("{}: {e}", png.display()))
+        .to_rgb8();
+    assert_eq!(img.dimensions(), WINDOW);
+    let pixels = u64::from(WINDOW.0) * u64::from(WINDOW.1);
+    let colours: std::collections::HashSet<[u8; 3]> = img.pixels().map(|p| p.0).collect();
+    let ink = img
+        .pixels()
+        .filter(|p| p.0.iter().any(|&c| c < 200))
+        .count() as u64;
+    // Saturated pixels: the links, the rule under the title, the assumed badges.
+    let coloured = img
+        .pixels()
+        .filter(|p| {
+            let (lo, hi) = (p.0.iter().min().unwrap(), p.0.iter().max().unwrap());
+            hi - lo > 80
+        })
+        .count();
+    eprintln!(
+        "screenshot {}: {} colours, {:.2} % ink, {coloured} coloured pixels",
+        png.display(),
+        colours.len(),
+        100.0 * ink as f64 / pixels as f64
+    );
+    assert!(colours.len() > 200, "only {} colours", colours.len());
+    assert!(ink * 100 > pixels, "only {ink} dark pixels: blank page?");
+    assert!(ink * 4 < pixels, "{ink} dark pixels: not a white page?");
+    assert!(coloured > 2_000, "only {coloured} coloured pixels");
+    // The page background is white at the margins.
+    assert_eq!(img.get_pixel(3, WINDOW.1 / 2).0, [255, 255, 255]);
+}
