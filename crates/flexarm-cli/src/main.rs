@@ -67,6 +67,8 @@ enum Command {
     /// The event (and with --simulate the finite motion) over a grid of scenario
     /// parameters, in parallel: sweep.csv, resumable and shardable.
     Sweep(commands::sweep::SweepArgs),
+    /// The reproduction of the paper as one self-contained HTML page (DIR/index.html).
+    Report(commands::report::ReportArgs),
 }
 
 fn run() -> anyhow::Result<()> {
@@ -90,6 +92,7 @@ fn run() -> anyhow::Result<()> {
             quiet,
         } => commands::simulate::run(scenario.as_deref(), &out, elements, quiet),
         Command::Sweep(args) => commands::sweep::run(&args),
+        Command::Report(args) => commands::report::run(&args),
     }
 }
 
