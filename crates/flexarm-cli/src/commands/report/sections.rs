@@ -384,6 +384,10 @@ pub fn parameters(r: &Results) -> String {
              tip node"
         }
         InitialState::FiniteElement => "the FE impulsive solution on the same mesh",
+        InitialState::Projected => {
+            "the analytical post-event velocities projected onto the mesh in the \
+             kinetic-energy norm (the event's angular momentum carries over exactly)"
+        }
     };
     row(
         "initial state of the finite motion",
