@@ -2,39 +2,10 @@
 //! large element counts, and bad input (one-line error naming the file and the key,
 //! exit status 2, no panic).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn flexarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = flexarm(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON on stdout")
-}
-
-fn paper_text() -> String {
-    std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-capture.toml"),
-    )
-    .unwrap()
-}
-
-/// A scratch directory for this test process.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("flexarm-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::{flexarm, json, paper_text};
+use std::path::Path;
 
 #[test]
 fn impulse_json_has_both_solutions_with_the_documented_keys() {
@@ -105,7 +76,7 @@ fn convergence_handles_a_hundred_thousand_elements() {
 
 /// Runs `impulse` on a scenario text and returns (status, stderr).
 fn bad(name: &str, text: &str) -> (i32, String, String) {
-    let dir = scratch("bad");
+    let dir = common::scratch("impulse", "bad");
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
     let out = flexarm(&["impulse", path.to_str().unwrap()]);

@@ -2,25 +2,9 @@
 //! (after the capture and before it), the spinning table, the mode-shape plots, and bad input
 //! (one-line error, exit status 2).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn flexarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = flexarm(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON on stdout")
-}
+use common::{flexarm, json, paper_text};
 
 fn numbers(v: &serde_json::Value) -> Vec<f64> {
     v.as_array()
@@ -28,20 +12,6 @@ fn numbers(v: &serde_json::Value) -> Vec<f64> {
         .iter()
         .map(|x| x.as_f64().unwrap())
         .collect()
-}
-
-/// A scratch directory for this test process.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("flexarm-cli-modes-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn paper_text() -> String {
-    std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-capture.toml"),
-    )
-    .unwrap()
 }
 
 #[test]
@@ -86,7 +56,7 @@ fn without_object_is_the_arm_before_the_event() {
         assert!((fe[0] - first).abs() < 5e-4, "{key}: {}", fe[0]);
     }
     // A collision leaves the object behind: the same arm as before the event.
-    let dir = scratch("collision");
+    let dir = common::scratch("modes", "collision");
     let path = dir.join("collision.toml");
     std::fs::write(
         &path,
@@ -139,7 +109,7 @@ fn spin_rate_adds_the_spinning_problem() {
 
 #[test]
 fn out_writes_the_mode_shape_plots() {
-    let dir = scratch("plots");
+    let dir = common::scratch("modes", "plots");
     let out = flexarm(&["modes", "--count", "3", "--out", dir.to_str().unwrap()]);
     assert!(
         out.status.success(),
@@ -193,7 +163,7 @@ fn bad_input_is_a_one_line_error_with_exit_status_2() {
         assert!(out.stdout.is_empty(), "{args:?}");
     }
     // A capture of a fixed environment holds the tip: refused unless --without-object.
-    let dir = scratch("fixed");
+    let dir = common::scratch("modes", "fixed");
     let path = dir.join("fixed.toml");
     std::fs::write(
         &path,
