@@ -241,8 +241,8 @@ fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
     }
 }
 
-/// Escapes text for XML character data.
-fn xml_escape(text: &str) -> String {
+/// Escapes text for XML/HTML character data and attribute values (`&`, `<`, `>`, `"`).
+pub(crate) fn xml_escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {

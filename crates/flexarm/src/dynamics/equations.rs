@@ -37,7 +37,7 @@
 //! against finite differences of the Lagrangian, and by the conservation laws.
 
 use crate::beam::{BandCholesky, BandedError, DiaMatrix, Mesh, SymBand};
-use crate::model::{Arm, Polynomial};
+use crate::model::{Arm, Polynomial, centrifugal_axial_force};
 use serde::{Deserialize, Serialize};
 
 /// Which kinetic energy the equations of motion use (see the module docs).
@@ -140,14 +140,11 @@ impl ArmEquations {
         let link_mass = mesh.mass_matrix(arm.linear_density);
         let stiffness = mesh.stiffness_matrix(arm.flexural_rigidity());
         let geometric = (model == Model::Stiffened).then(|| {
-            let l = arm.length;
-            let rho = arm.linear_density;
-            // P̂(x) = ρA(l² − x²)/2 + m_tip l, the centrifugal axial force per unit q̇1².
-            mesh.geometric_stiffness_matrix(&Polynomial::new(vec![
-                rho * l * l / 2.0 + tip_mass * l,
-                0.0,
-                -rho / 2.0,
-            ]))
+            mesh.geometric_stiffness_matrix(&centrifugal_axial_force(
+                arm.length,
+                arm.linear_density,
+                tip_mass,
+            ))
         });
         let mut base = link_mass.clone();
         base.add(0, 0, arm.hub_inertia);

@@ -77,6 +77,19 @@ impl Arm {
     }
 }
 
+/// The centrifugal axial force per unit spin rate squared of an inextensible link with a
+/// tip mass, P̂(x) = ρA(l² − x²)/2 + m_tip l (N s², times q̇1² gives N): the integral of the
+/// mass outboard of x times its radius. Its geometric stiffness ∫P̂ w'² is the
+/// foreshortening term of the `stiffened` model (derived in [`crate::dynamics::equations`]
+/// and [`crate::modes::rotating`]).
+pub fn centrifugal_axial_force(length: f64, linear_density: f64, tip_mass: f64) -> Polynomial {
+    Polynomial::new(vec![
+        linear_density * length * length / 2.0 + tip_mass * length,
+        0.0,
+        -linear_density / 2.0,
+    ])
+}
+
 /// How the object resists motion.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum ObjectInertia {

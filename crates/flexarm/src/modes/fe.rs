@@ -310,8 +310,7 @@ impl FeModes {
 /// The centrifugal axial force per unit `Ω²`, `P̂(x) = ρA (l² − x²)/2 + m_tip l`, N s² (as
 /// in [`crate::dynamics`]; derived in [`super::rotating`]).
 fn centrifugal_axial_force(beam: &ModalBeam) -> Polynomial {
-    let (l, rho) = (beam.length, beam.linear_density);
-    Polynomial::new(vec![rho * l * l / 2.0 + beam.tip_mass * l, 0.0, -rho / 2.0])
+    crate::model::centrifugal_axial_force(beam.length, beam.linear_density, beam.tip_mass)
 }
 
 /// Shift σ, rad²/s²: `3EI/(l³(m_tip + ρA l/4))`, the static-deflection (Rayleigh) estimate of

@@ -8,17 +8,7 @@ use std::fmt::Write as _;
 
 /// Escapes text for HTML character data and attribute values.
 pub fn esc(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            other => out.push(other),
-        }
-    }
-    out
+    crate::plot::xml_escape(text)
 }
 
 /// A data table: the first column is a label, the others right-aligned numbers.
