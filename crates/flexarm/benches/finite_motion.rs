@@ -10,7 +10,6 @@
 
 use divan::Bencher;
 use flexarm::dynamics::{ArmEquations, Damping, Hub, Model, simulate};
-use flexarm::integrate::Method;
 use flexarm::model::Arm;
 use flexarm::scenario::Scenario;
 
@@ -54,7 +53,7 @@ fn paper_experiment_10s(b: Bencher) {
 #[divan::bench(sample_count = 5)]
 fn paper_experiment_10s_dopri5(b: Bencher) {
     let mut s = Scenario::paper();
-    s.motion.settings.method = Method::Dopri5;
+    s.motion.settings.integrator = flexarm::dynamics::Integrator::Dopri5;
     b.bench(|| {
         simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
             .unwrap()

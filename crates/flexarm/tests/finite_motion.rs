@@ -4,7 +4,6 @@
 //! Kane–Ryan–Banerjee spin-up benchmark.
 
 use flexarm::dynamics::{HubMotion, Model, SimulationRun, simulate};
-use flexarm::integrate::Method;
 use flexarm::modes::{ModalBeam, Root, natural_frequencies};
 use flexarm::scenario::{PAPER_SCENARIO, Scenario};
 
@@ -226,9 +225,9 @@ fn dop853_and_dopri5_agree_on_the_arm_trajectory() {
     s.motion.settings.duration = 2.0;
     s.motion.settings.rtol = 1e-10;
     s.motion.settings.atol = 1e-12;
-    s.motion.settings.method = Method::Dop853;
+    s.motion.settings.integrator = flexarm::dynamics::Integrator::Dop853;
     let a = run(&s);
-    s.motion.settings.method = Method::Dopri5;
+    s.motion.settings.integrator = flexarm::dynamics::Integrator::Dopri5;
     let b = run(&s);
     assert_eq!(a.samples.len(), b.samples.len());
     let peak = a.summary.peak_tip_deflection;

@@ -3,9 +3,14 @@
 //! integration with event location ([`simulate()`](simulate::simulate)).
 
 pub mod equations;
+pub mod exact;
 pub mod settings;
 pub mod simulate;
 
 pub use equations::{ArmEquations, Damping, Hub, HubResult, Model};
-pub use settings::{Control, FiniteMotion, HubMotion, InitialState, SimulationSettings};
-pub use simulate::{Failure, Sample, SimulationError, SimulationRun, Summary, simulate};
+pub use settings::{
+    Control, FiniteMotion, HubMotion, InitialState, Integrator, Propagation, SimulationSettings,
+};
+pub use simulate::{
+    Failure, Sample, SimulationError, SimulationRun, Summary, initial_state, simulate,
+};

@@ -23,6 +23,55 @@ pub enum InitialState {
     Projected,
 }
 
+/// How the finite motion is computed (`[simulation] integrator`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// [`Integrator::Exact`] whenever the scenario allows it
+    /// ([`FiniteMotion::exact_unsupported`] is `None`), DOP853 otherwise (the default).
+    #[default]
+    Auto,
+    /// Closed-form propagation of the piecewise linear time-invariant equations between
+    /// located events ([`crate::dynamics::exact`]): `model = "linear"` and a free hub.
+    Exact,
+    /// Dormand–Prince 5(4) (Hairer's `dopri5.f`).
+    Dopri5,
+    /// Dormand–Prince 8(5,3) (Hairer's `dop853.f`).
+    Dop853,
+}
+
+impl Integrator {
+    /// The scenario-file name of the integrator.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Auto => "auto",
+            Integrator::Exact => "exact",
+            Integrator::Dopri5 => "dopri5",
+            Integrator::Dop853 => "dop853",
+        }
+    }
+}
+
+/// The method a run actually uses (after resolving [`Integrator::Auto`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Propagation {
+    /// The exact propagator.
+    Exact,
+    /// An explicit Runge–Kutta pair with error control.
+    Explicit(Method),
+}
+
+impl Propagation {
+    /// Name as in `summary.json` ("exact", "dopri5", "dop853").
+    pub fn name(self) -> &'static str {
+        match self {
+            Propagation::Exact => "exact",
+            Propagation::Explicit(Method::Dopri5) => "dopri5",
+            Propagation::Explicit(Method::Dop853) => "dop853",
+        }
+    }
+}
+
 /// Integration and output settings (`[simulation]`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SimulationSettings {
@@ -30,11 +79,12 @@ pub struct SimulationSettings {
     pub duration: f64,
     /// Output samples per second (through the dense output), 1/s. Default 500.
     pub sample_rate: f64,
-    /// Integrator: DOPRI5 or DOP853 (default).
-    pub method: Method,
-    /// Relative tolerance. Default 1e-8.
+    /// Integrator. Default [`Integrator::Auto`].
+    pub integrator: Integrator,
+    /// Relative tolerance of the explicit integrators (not used by `exact`). Default 1e-8.
     pub rtol: f64,
-    /// Absolute tolerance (units of the state: m, rad, m/s, rad/s). Default 1e-10.
+    /// Absolute tolerance of the explicit integrators (units of the state: m, rad, m/s,
+    /// rad/s; not used by `exact`). Default 1e-10.
     pub atol: f64,
     /// Kinetic-energy model. Default `linear`.
     pub model: Model,
@@ -49,7 +99,7 @@ impl Default for SimulationSettings {
         Self {
             duration: 10.0,
             sample_rate: 500.0,
-            method: Method::Dop853,
+            integrator: Integrator::Auto,
             rtol: 1e-8,
             atol: 1e-10,
             model: Model::Linear,
@@ -140,6 +190,47 @@ pub struct FiniteMotion {
     pub hub: HubMotion,
     /// Motor torque (None: no motor torque).
     pub control: Option<Control>,
+}
+
+impl FiniteMotion {
+    /// Why the exact propagator cannot compute this motion (None: it can). The equations are
+    /// piecewise linear time-invariant — and so solvable in closed form between joint-mode
+    /// switches — for the `linear` model with any friction, damping and constant or PD
+    /// control, and a free hub.
+    pub fn exact_unsupported(&self) -> Option<String> {
+        if self.settings.model != Model::Linear {
+            let name = match self.settings.model {
+                Model::Paper => "paper",
+                _ => "stiffened",
+            };
+            return Some(format!(
+                "model = \"{name}\" has a configuration-dependent mass matrix (its equations are not linear); use model = \"linear\" or an explicit integrator"
+            ));
+        }
+        if self.hub != HubMotion::Free {
+            return Some(
+                "a prescribed hub motion ([hub] spin-up) is not piecewise polynomial; use an explicit integrator".into(),
+            );
+        }
+        None
+    }
+
+    /// The method this motion is computed with: [`Integrator::Auto`] resolved, or the
+    /// reason why [`Integrator::Exact`] cannot serve it.
+    pub fn propagation(&self) -> Result<Propagation, String> {
+        match self.settings.integrator {
+            Integrator::Auto => Ok(match self.exact_unsupported() {
+                None => Propagation::Exact,
+                Some(_) => Propagation::Explicit(Method::Dop853),
+            }),
+            Integrator::Exact => match self.exact_unsupported() {
+                None => Ok(Propagation::Exact),
+                Some(reason) => Err(reason),
+            },
+            Integrator::Dopri5 => Ok(Propagation::Explicit(Method::Dopri5)),
+            Integrator::Dop853 => Ok(Propagation::Explicit(Method::Dop853)),
+        }
+    }
 }
 
 #[cfg(test)]

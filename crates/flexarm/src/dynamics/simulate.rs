@@ -19,12 +19,13 @@
 //! motion restarts at its switch time (end of the spin-up).
 
 use super::equations::{ArmEquations, Hub, HubResult, Model};
-use super::settings::{Control, FiniteMotion, HubMotion, InitialState};
+use super::exact::{ExactError, ExactPropagator};
+use super::settings::{Control, FiniteMotion, HubMotion, InitialState, Propagation};
 use crate::beam::BandedError;
 use crate::friction::{Friction, JointMode};
 use crate::impulse::{Contact, ImpulseError, ImpulseProblem, Outcome, solve_continuous, solve_fe};
 use crate::integrate::{
-    Direction, IntegrateError, Method, OdeSystem, Options, SampleClock, Stepper, Stop,
+    Direction, IntegrateError, Method, OdeSystem, Options, SampleClock, Stats, Stepper, Stop,
 };
 use crate::model::{ObjectInertia, to_inertial};
 use serde::Serialize;
@@ -46,9 +47,69 @@ pub enum SimulationError {
     /// The integrator refused its options.
     #[error("integrator")]
     Integrate(#[from] IntegrateError),
+    /// The exact propagator could not decompose the equations.
+    #[error("exact propagator")]
+    Exact(#[from] ExactError),
     /// The scenario cannot be simulated.
     #[error("{0}")]
     Unsupported(String),
+}
+
+/// A failure while the motion is propagated (reported in [`Failure::reason`]).
+#[derive(Debug, Error, Clone, PartialEq)]
+pub(crate) enum PropagateError {
+    #[error(transparent)]
+    Integrate(#[from] IntegrateError),
+    #[error(transparent)]
+    Exact(#[from] ExactError),
+}
+
+/// One way of propagating the finite motion between joint-mode switches: the explicit
+/// Dormand–Prince [`Stepper`] or the [`ExactPropagator`]. The driver ([`simulate`]) owns the
+/// joint-mode state machine, the resets, the sampling and the balances; a propagator only
+/// advances the state y = (q, v, W, A) of [`ArmSystem`] in the system's current joint mode
+/// to the end or to the first event of [`ArmSystem::events`], emitting the sample times it
+/// passes, and restarts from a state the driver gives it.
+pub(crate) trait Propagator {
+    /// Advances to the end of the run or the first event (which it locates), emitting every
+    /// sample time passed through `on_sample(t, y(t))`; stops at the event with the state there.
+    fn advance(
+        &mut self,
+        sys: &mut ArmSystem,
+        clock: &mut SampleClock,
+        on_sample: &mut dyn FnMut(f64, &[f64]),
+    ) -> Result<Stop, PropagateError>;
+    /// Current time, s.
+    fn time(&self) -> f64;
+    /// Current state y.
+    fn state(&self) -> &[f64];
+    /// Restarts at (t, y) in the system's (possibly changed) joint mode.
+    fn restart(&mut self, sys: &mut ArmSystem, t: f64, y: &[f64]) -> Result<(), PropagateError>;
+    /// Work counters: steps (phases for the exact propagator) and evaluations.
+    fn stats(&self) -> Stats;
+}
+
+impl Propagator for Stepper {
+    fn advance(
+        &mut self,
+        sys: &mut ArmSystem,
+        clock: &mut SampleClock,
+        on_sample: &mut dyn FnMut(f64, &[f64]),
+    ) -> Result<Stop, PropagateError> {
+        Ok(Stepper::advance(self, sys, clock, on_sample)?)
+    }
+    fn time(&self) -> f64 {
+        Stepper::time(self)
+    }
+    fn state(&self) -> &[f64] {
+        Stepper::state(self)
+    }
+    fn restart(&mut self, sys: &mut ArmSystem, t: f64, y: &[f64]) -> Result<(), PropagateError> {
+        Ok(Stepper::restart(self, sys, t, y)?)
+    }
+    fn stats(&self) -> Stats {
+        Stepper::stats(self)
+    }
 }
 
 /// One output sample (SI units).
@@ -100,20 +161,27 @@ pub struct Failure {
 /// Statistics and extremes of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
-    /// Integrator.
+    /// Method used: "exact", "dopri5" or "dop853" (`integrator = "auto"` resolved).
     pub integrator: &'static str,
+    /// What the tolerances meant: `rtol`/`atol` are the explicit integrators' error
+    /// control and are not used by the exact propagator.
+    pub tolerances: &'static str,
     /// Kinetic-energy model.
     pub model: Model,
     /// Number of elements.
     pub elements: usize,
     /// Tip mass during the motion, kg.
     pub tip_mass: f64,
-    /// Accepted steps.
+    /// Accepted steps (explicit integrators; 0 for the exact propagator).
     pub accepted_steps: u64,
-    /// Rejected steps.
+    /// Rejected steps (explicit integrators).
     pub rejected_steps: u64,
-    /// Right-hand-side evaluations (including event checks).
+    /// Right-hand-side evaluations (including event checks; explicit integrators).
     pub rhs_evaluations: u64,
+    /// Phases of constant joint mode propagated (one more than the restarts).
+    pub phases: u64,
+    /// Located events (joint-mode switches and hub-law switches).
+    pub events: u64,
     /// Wall time of the integration, s.
     pub wall_time_s: f64,
     /// Number of samples written.
@@ -171,7 +239,7 @@ pub struct SimulationRun {
 
 /// The joint's state in the right-hand side.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Joint {
+pub(crate) enum Joint {
     /// No friction: the hub turns freely under the control torque.
     Free,
     /// Karnopp mode.
@@ -181,13 +249,13 @@ enum Joint {
 }
 
 /// The arm as an ODE system.
-struct ArmSystem {
-    eq: ArmEquations,
-    n: usize,
-    friction: Option<Friction>,
-    control: Option<Control>,
-    hub: HubMotion,
-    joint: Joint,
+pub(crate) struct ArmSystem {
+    pub(crate) eq: ArmEquations,
+    pub(crate) n: usize,
+    pub(crate) friction: Option<Friction>,
+    pub(crate) control: Option<Control>,
+    pub(crate) hub: HubMotion,
+    pub(crate) joint: Joint,
     acc: Vec<f64>,
 }
 
@@ -235,7 +303,7 @@ impl ArmSystem {
     }
 
     /// The friction torque that would hold the joint at this state, N m.
-    fn holding_torque(&mut self, t: f64, y: &[f64]) -> f64 {
+    pub(crate) fn holding_torque(&mut self, t: f64, y: &[f64]) -> f64 {
         self.evaluate(t, y, Joint::Friction(JointMode::Stick))
             .friction
     }
@@ -370,6 +438,40 @@ fn start(
     })
 }
 
+/// The state just after the event from which [`simulate`] starts the finite motion:
+/// (q, v) in the paper's coordinates (q1, d) and (q̇1, ḋ), n = 2N + 1 entries each, before a
+/// stick reset of a joint that starts inside the friction band.
+pub fn initial_state(
+    problem: &ImpulseProblem,
+    elements: usize,
+    motion: &FiniteMotion,
+) -> Result<(Vec<f64>, Vec<f64>), SimulationError> {
+    let (eq, q) = equations_for(problem, elements, motion)?;
+    let mut eq = eq;
+    let st = start(problem, motion, &mut eq, &q)?;
+    Ok((q, st.velocities))
+}
+
+/// The equations of the arm after the event and the configuration q at t = 0.
+fn equations_for(
+    problem: &ImpulseProblem,
+    elements: usize,
+    motion: &FiniteMotion,
+) -> Result<(ArmEquations, Vec<f64>), SimulationError> {
+    let mesh = crate::beam::Mesh::new(problem.arm.length, elements.max(1));
+    let (tip_mass, _) = after_event(problem, problem.object.velocity)?;
+    let eq = ArmEquations::new(
+        &problem.arm,
+        tip_mass,
+        elements,
+        motion.settings.model,
+        motion.damping,
+    )?;
+    let mut q = mesh.interpolate(&problem.state.deflection);
+    q[0] = problem.state.joint_angle;
+    Ok((eq, q))
+}
+
 /// Runs the finite motion of `problem` with `elements` elements and the `motion`
 /// settings. `progress` is called with the time reached (s) as the run advances.
 /// An integration failure does not lose the samples computed so far: it is reported in
@@ -381,17 +483,7 @@ pub fn simulate(
     progress: &mut dyn FnMut(f64),
 ) -> Result<SimulationRun, SimulationError> {
     let settings = motion.settings;
-    let mesh = crate::beam::Mesh::new(problem.arm.length, elements.max(1));
-    let (tip_mass, _) = after_event(problem, problem.object.velocity)?;
-    let mut eq = ArmEquations::new(
-        &problem.arm,
-        tip_mass,
-        elements,
-        settings.model,
-        motion.damping,
-    )?;
-    let mut q = mesh.interpolate(&problem.state.deflection);
-    q[0] = problem.state.joint_angle;
+    let (mut eq, q) = equations_for(problem, elements, motion)?;
     let st = start(problem, motion, &mut eq, &q)?;
     let n = eq.dofs();
     let mut sys = ArmSystem {
@@ -441,35 +533,52 @@ pub fn simulate(
     let energy0 = energy(&mut sys, &y, &st);
     let momentum0 = momentum(&mut sys, &y, &st);
 
-    let options = Options {
-        max_step: settings.max_step,
-        max_steps: 500_000_000,
-        ..match settings.method {
-            Method::Dopri5 => Options::dopri5(settings.rtol, settings.atol),
-            Method::Dop853 => Options::dop853(settings.rtol, settings.atol),
-        }
-    };
+    let propagation = motion
+        .propagation()
+        .map_err(|reason| SimulationError::Unsupported(format!("integrator = \"exact\": {reason}")))?;
     let clock_start = Instant::now();
-    let mut stepper = Stepper::new(options, &mut sys, 0.0, &y, settings.duration)?;
+    let mut propagator: Box<dyn Propagator> = match propagation {
+        Propagation::Explicit(method) => {
+            let options = Options {
+                max_step: settings.max_step,
+                max_steps: 500_000_000,
+                ..match method {
+                    Method::Dopri5 => Options::dopri5(settings.rtol, settings.atol),
+                    Method::Dop853 => Options::dop853(settings.rtol, settings.atol),
+                }
+            };
+            Box::new(Stepper::new(options, &mut sys, 0.0, &y, settings.duration)?)
+        }
+        Propagation::Exact => Box::new(ExactPropagator::new(
+            &mut sys,
+            motion,
+            1.0 / settings.sample_rate,
+            0.0,
+            &y,
+            settings.duration,
+        )?),
+    };
     let mut clock = SampleClock::new(0.0, 1.0 / settings.sample_rate, settings.duration)?;
     let mut samples: Vec<Sample> =
         Vec::with_capacity((settings.duration * settings.sample_rate) as usize + 2);
     let mut raw: Vec<(f64, Vec<f64>)> = Vec::new();
     let mut failure = None;
+    let mut events = 0u64;
 
     loop {
         raw.clear();
-        let stop = stepper.advance(&mut sys, &mut clock, &mut |t, yy| {
+        let stop = propagator.advance(&mut sys, &mut clock, &mut |t, yy| {
             raw.push((t, yy.to_vec()))
         });
         for (t, yy) in &raw {
             samples.push(sample(&mut sys, *t, yy, &st, energy0, momentum0));
         }
-        progress(stepper.time());
+        progress(propagator.time());
         match stop {
             Ok(Stop::Finished) => break,
             Ok(Stop::Event { index, time, .. }) => {
-                let mut ye = stepper.state().to_vec();
+                events += 1;
+                let mut ye = propagator.state().to_vec();
                 if index != 2 {
                     let f = motion.friction.expect("friction events need friction");
                     switches += 1;
@@ -498,7 +607,7 @@ pub fn simulate(
                     }
                     settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
                 }
-                if let Err(e) = stepper.restart(&mut sys, time, &ye) {
+                if let Err(e) = propagator.restart(&mut sys, time, &ye) {
                     failure = Some(Failure {
                         time,
                         reason: e.to_string(),
@@ -508,7 +617,7 @@ pub fn simulate(
             }
             Err(e) => {
                 failure = Some(Failure {
-                    time: stepper.time(),
+                    time: propagator.time(),
                     reason: e.to_string(),
                 });
                 break;
@@ -516,7 +625,7 @@ pub fn simulate(
         }
     }
     let wall = clock_start.elapsed().as_secs_f64();
-    let stats = stepper.stats();
+    let stats = propagator.stats();
     let last = samples.last().copied();
     let max_abs = |f: fn(&Sample) -> f64| samples.iter().map(f).fold(0.0f64, |m, v| m.max(v.abs()));
     let e_scale = energy0
@@ -525,9 +634,10 @@ pub fn simulate(
         .max(f64::MIN_POSITIVE);
     let h_scale = max_abs(|s| s.angular_momentum).max(f64::MIN_POSITIVE);
     let summary = Summary {
-        integrator: match settings.method {
-            Method::Dopri5 => "dopri5",
-            Method::Dop853 => "dop853",
+        integrator: propagation.name(),
+        tolerances: match propagation {
+            Propagation::Exact => "not used (exact propagation)",
+            Propagation::Explicit(_) => "rtol, atol",
         },
         model: settings.model,
         elements,
@@ -535,6 +645,8 @@ pub fn simulate(
         accepted_steps: stats.accepted,
         rejected_steps: stats.rejected,
         rhs_evaluations: stats.evaluations,
+        phases: events + 1,
+        events,
         wall_time_s: wall,
         samples: samples.len(),
         final_time: last.map_or(0.0, |s| s.t).max(if failure.is_none() {

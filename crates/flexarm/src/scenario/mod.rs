@@ -57,11 +57,10 @@ pub mod overrides;
 mod reader;
 
 use crate::dynamics::{
-    Control, Damping, FiniteMotion, HubMotion, InitialState, Model, SimulationSettings,
+    Control, Damping, FiniteMotion, HubMotion, InitialState, Integrator, Model, SimulationSettings,
 };
 use crate::friction::{DEFAULT_STICK_BAND, Friction};
 use crate::impulse::{Contact, Detachment, Event, ImpressedImpulses, ImpulseProblem, Tangential};
-use crate::integrate::Method;
 use crate::model::{Arm, ArmState, Object, ObjectInertia, Polynomial};
 use reader::{Range, Section};
 use std::fmt;
@@ -404,9 +403,15 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
     Ok(SimulationSettings {
         duration,
         sample_rate,
-        method: match s.choice_or("integrator", "dop853", &["dopri5", "dop853"])? {
-            "dopri5" => Method::Dopri5,
-            _ => Method::Dop853,
+        integrator: match s.choice_or(
+            "integrator",
+            "auto",
+            &["auto", "exact", "dopri5", "dop853"],
+        )? {
+            "exact" => Integrator::Exact,
+            "dopri5" => Integrator::Dopri5,
+            "dop853" => Integrator::Dop853,
+            _ => Integrator::Auto,
         },
         rtol: s.number_or("rtol", d.rtol, Range::Closed(1e-15, 1.0), "-")?,
         atol: s.number_or("atol", d.atol, Range::Closed(1e-20, 1e6), "state units")?,

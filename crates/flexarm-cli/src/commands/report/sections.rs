@@ -7,7 +7,7 @@ use crate::plot::{Chart, Scale, Series, Style};
 use anyhow::Result;
 use flexarm::dynamics::{InitialState, Model, Sample};
 use flexarm::impulse::Outcome;
-use flexarm::integrate::Method;
+use flexarm::dynamics::Integrator;
 use flexarm::reference::{CONTINUOUS_TIP_RATE, ROUND_OFF_ROWS, agrees_in_printed_digits};
 use std::fmt::Write as _;
 
@@ -347,9 +347,11 @@ pub fn parameters(r: &Results) -> String {
         }
         None => row("Rayleigh damping", "none".into(), String::new()),
     }
-    let method = match settings.method {
-        Method::Dopri5 => "DOPRI5, Dormand–Prince 5(4)",
-        Method::Dop853 => "DOP853, Dormand–Prince 8(5,3)",
+    let method = match settings.integrator {
+        Integrator::Auto => "auto: exact where the scenario allows, else DOP853",
+        Integrator::Exact => "exact propagation",
+        Integrator::Dopri5 => "DOPRI5, Dormand–Prince 5(4)",
+        Integrator::Dop853 => "DOP853, Dormand–Prince 8(5,3)",
     };
     row(
         "integrator and tolerances",
