@@ -229,6 +229,21 @@ impl ArmEquations {
         self.flexural_rigidity
     }
 
+    /// Linear density ρA of the link, kg/m.
+    pub fn linear_density(&self) -> f64 {
+        self.linear_density
+    }
+
+    /// The Rayleigh damping of the link (None: undamped).
+    pub fn damping(&self) -> Option<Damping> {
+        self.damping
+    }
+
+    /// The rigid rotation r (w = x) in the layout of [`Mesh`].
+    pub fn rigid_rotation(&self) -> &[f64] {
+        &self.rigid
+    }
+
     /// The constant banded mass matrix M₀ in absolute coordinates.
     pub fn base_mass(&self) -> &SymBand {
         &self.base

@@ -533,9 +533,9 @@ pub fn simulate(
     let energy0 = energy(&mut sys, &y, &st);
     let momentum0 = momentum(&mut sys, &y, &st);
 
-    let propagation = motion
-        .propagation()
-        .map_err(|reason| SimulationError::Unsupported(format!("integrator = \"exact\": {reason}")))?;
+    let propagation = motion.propagation().map_err(|reason| {
+        SimulationError::Unsupported(format!("integrator = \"exact\": {reason}"))
+    })?;
     let clock_start = Instant::now();
     let mut propagator: Box<dyn Propagator> = match propagation {
         Propagation::Explicit(method) => {

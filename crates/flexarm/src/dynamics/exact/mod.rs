@@ -1,8 +1,86 @@
-//! Exact propagation of the `linear` model (stub while it is written).
+//! Exact propagation of the `linear` model: the finite motion in closed form between
+//! located joint-mode switches.
+//!
+//! # Why it is exact
+//! With the `linear` kinetic energy (constant mass matrix, [`super::equations`]), Rayleigh
+//! damping on the link, and a hub torque that is affine in (q1, q̇1) in every joint mode —
+//! slipping: τ = τ_m + k_p(θ_s − q1) − c_m q̇1 − s τ_c − b q̇1 (PD or constant motor torque,
+//! Coulomb and viscous friction); free (no friction): the same without friction; stuck:
+//! q̇1 = 0 — the equations of motion are linear with constant coefficients and constant
+//! forcing in each mode. Between two switches the motion is a sum of exponentials and a
+//! polynomial, evaluated here at any time without time steps.
+//!
+//! # Modal form
+//! *Free hub* (slipping, or no friction). In absolute coordinates X (index 0 the hub angle
+//! q1, the others the absolute nodal displacements, [`crate::beam::Mesh`]) the kinetic energy
+//! is ½ẊᵀM₀Ẋ and the strain energy ½XᵀKX with K r = 0 for the rigid rotation r. The basis
+//! Φ = [r/√J₀, φ₁ … φ_{n−1}], J₀ = rᵀM₀r, with the flexible modes of K φ = ω² M₀ φ
+//! ([`crate::modes::fe_modes`], `FeProblem::Free`: refined to about 1e-15 relative), is
+//! M₀-orthonormal and K-orthogonal, so with X = Φη:
+//!
+//!   η̈ + C̃ η̇ + K̃ η = τ_c a,   K̃ = diag(0, ω²) + k_p a aᵀ,
+//!   C̃ = α Uᵀ M_w U + β diag(0, ω²) + c_j a aᵀ,
+//!
+//! where a = Φ's row 0 (q1 = aᵀη; a₀ = 1/√J₀), U the shapes' relative elastic parts
+//! (ḋ = U η̇: the Rayleigh term acts on the deflection rates in the rotating frame, C =
+//! αM_w + βK on d), c_j = c_m + b and τ_c = τ_m + k_p θ_s − s τ_c the constant torque. The
+//! damping is not classical: αUᵀM_wU is full (the hub couples the modes) and c_j a aᵀ too.
+//!
+//! *Stuck joint*. q1 is fixed, q̇1 = 0; with the locked modes ψ of K d = ω² M_w d
+//! (`FeProblem::Locked`), d = Ψη: η̈ + (αI + β diag ω²) η̇ + diag(ω²) η = 0 — classical.
+//! The holding torque is τ_hold = cᵀd̈ = hᵀη̈ with c the hub–link coupling column of the
+//! relative mass matrix and h = Ψᵀc (the hub equation with q̈1 = 0).
+//!
+//! # Closed form
+//! z = (η, η̇). The *rigid* coordinate has no stiffness when k_p = 0: η₀ is then cyclic
+//! (only η̇₀ appears), and is carried as the quadrature η₀(τ) = η₀(0) + ∫η̇₀ — its zero
+//! eigenvalue never enters a decomposition. When also c_j = 0, C̃'s row 0 vanishes
+//! (U's rigid column is zero), so η̇₀ = η̇₀(0) + τ_c a₀ τ and η₀ gets the exact quadratic
+//! polynomial (the "rigid mode as a zero eigenvalue" is never approximated by a tiny one).
+//! The remaining *core* y' = A y + g (A nonsingular) has the constant particular solution
+//! y_p = −A⁻¹g and
+//!
+//!   z(τ) = p(τ) + Σ_j Re(c_j W_j e^{λ_j τ}),   τ = t − t_phase,
+//!
+//! with p a vector polynomial of degree ≤ 2, λ_j the eigenvalues of A (one of each
+//! conjugate pair, weight 2 in c_j, and the real ones), W_j the eigenvectors extended to
+//! the cyclic η₀ by W_j[η₀] = W_j[η̇₀]/λ_j, and c_j from z(0). *Classical* modes (the
+//! stuck joint; a free hub without α, c_j and k_p) are solved oscillator by oscillator,
+//! λ = −σ ± √(σ² − ω²) with σ = C̃_ii/2 and the refined ω; a near-critical pair is split
+//! to 1e-7 ω. Otherwise A is decomposed once per joint mode: nalgebra's complex Schur form,
+//! eigenvectors by back-substitution, residuals checked, positions scaled by ω so that A's
+//! entries have the size of the frequencies; c from one complex LU solve per phase.
+//!
+//! # Quadratures and balances
+//! The driver's W = ∫(τ q̇1 − ḋᵀCḋ) and A = ∫τ are computed in closed form too, not from
+//! the energy: ∫τ is the integral of an affine functional of z (∫e^{λτ} = (e^{λτ} − 1)/λ);
+//! ∫τ q̇1 = τ_c Δq1 − k_p Δ(q1²)/2 − ∫c_j q̇1²; the dissipation ∫η̇ᵀC̃η̇ is the double sum
+//! Σ_ij ½Re[c_i c_j Γ_ij φ(λ_i + λ_j) + c_i c̄_j Γ'_ij φ(λ_i + λ̄_j)] with Γ = WᵀC̃W,
+//! Γ' = WᵀC̃W̄ and φ(s, τ) = (e^{sτ} − 1)/s (by expm1 where s τ is small). So the energy
+//! balance E − W − E(0) measures the consistency of the decomposition, as for the
+//! integrators it measures their error.
+//!
+//! # Events
+//! The driver's event functions are affine in z: the joint rate s q̇1 − Δ and s q̇1 while
+//! slipping, ±τ_friction − τ_s while stuck. Each is g(τ) = p(τ) + Σ Re(s_j e^{λ_j τ}). The
+//! first crossing after the phase start is found by marching with steps that cannot jump
+//! over a root: with |g''| ≤ L₂ = 2|p₂| + Σ|s_j||λ_j|²e^{Re λ_j τ} on the step, g keeps its
+//! sign while |g(τ_a)| + σ g'(τ_a) h − L₂h²/2 > 0 (σ the sign of g(τ_a)); the step is the
+//! positive root of that quadratic. Near a tangency the steps shrink geometrically but stay
+//! finite; a touch that does not cross is passed, a dip below zero is found. The root is
+//! then refined by Brent's method to machine precision, with the same crossing rules as
+//! the explicit integrators (direction filter; a crossing within the quiet window after a
+//! restart is the start point's own).
+
+mod modal;
 
 use super::settings::FiniteMotion;
-use super::simulate::{ArmSystem, PropagateError, Propagator};
-use crate::integrate::{SampleClock, Stats, Stop};
+use super::simulate::{ArmSystem, Joint, PropagateError, Propagator};
+use crate::friction::JointMode;
+use crate::integrate::events::{brent, crosses};
+use crate::integrate::{Direction, SampleClock, SampleTimes, Stats, Stop};
+use modal::{Basis, C64, HubLaw, ModeSolution};
+use std::rc::Rc;
 use thiserror::Error;
 
 /// Errors of the exact propagator.
@@ -11,47 +89,842 @@ pub enum ExactError {
     /// The modal decomposition failed.
     #[error("modal decomposition: {0}")]
     Decomposition(String),
+    /// The root search exceeded its step budget.
+    #[error("event search at t = {time} s exceeded {steps} steps")]
+    TooManySteps {
+        /// Time reached, s.
+        time: f64,
+        /// The budget.
+        steps: u64,
+    },
+    /// The closed form produced a non-finite value.
+    #[error("non-finite state at t = {time} s")]
+    NonFinite {
+        /// Time, s.
+        time: f64,
+    },
 }
 
-/// The exact propagator.
+/// The joint modes that have their own decomposition.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum JointKey {
+    Free,
+    Slip(i8),
+    Stick,
+}
+
+impl JointKey {
+    fn of(joint: Joint) -> Option<Self> {
+        match joint {
+            Joint::Free => Some(JointKey::Free),
+            Joint::Friction(JointMode::Slip(s)) => Some(JointKey::Slip(s)),
+            Joint::Friction(JointMode::Stick) => Some(JointKey::Stick),
+            Joint::Driven => None,
+        }
+    }
+}
+
+/// Largest number of marching steps in one phase's event search.
+const MAX_MARCH_STEPS: u64 = 10_000_000;
+/// Same quiet window as the explicit integrators' default (`Options::event_tol`).
+const EVENT_TOL: f64 = 1e-14;
+
+/// An affine functional of z in closed form: g(τ) = p(τ) + Σ Re(s_j e^{λ_j τ}).
+#[derive(Debug, Clone)]
+struct Signal {
+    poly: [f64; 3],
+    s: Vec<C64>,
+}
+
+impl Signal {
+    fn new(
+        ell: &[(usize, f64)],
+        constant: f64,
+        poly: &[[f64; 3]],
+        sol: &ModeSolution,
+        coef: &[C64],
+    ) -> Self {
+        let mut p = [constant, 0.0, 0.0];
+        for &(c, l) in ell {
+            for d in 0..3 {
+                p[d] += l * poly[c][d];
+            }
+        }
+        let s = sol
+            .terms
+            .iter()
+            .zip(coef)
+            .map(|(t, c)| {
+                let mut acc = C64::new(0.0, 0.0);
+                for &(i, w) in &t.w {
+                    for &(c2, l) in ell {
+                        if c2 == i {
+                            acc += w * l;
+                        }
+                    }
+                }
+                acc * c
+            })
+            .collect();
+        Signal { poly: p, s }
+    }
+
+    fn value(&self, tau: f64, e: &[C64]) -> f64 {
+        let [a, b, c] = self.poly;
+        a + tau * (b + tau * c) + self.s.iter().zip(e).map(|(s, e)| (s * e).re).sum::<f64>()
+    }
+
+    /// (g, g', bound on |g''| over [τ, τ + h]).
+    fn value_slope_bound(&self, tau: f64, e: &[C64], lambda: &[C64], h: f64) -> (f64, f64, f64) {
+        let [a, b, c] = self.poly;
+        let mut g = a + tau * (b + tau * c);
+        let mut gp = b + 2.0 * c * tau;
+        let mut l2 = 2.0 * c.abs();
+        for ((s, e), l) in self.s.iter().zip(e).zip(lambda) {
+            let se = s * e;
+            g += se.re;
+            gp += (se * l).re;
+            let growth = if l.re > 0.0 { (l.re * h).exp() } else { 1.0 };
+            l2 += se.norm() * l.norm_sqr() * growth;
+        }
+        (g, gp, l2)
+    }
+
+    /// ∫₀^τ g.
+    fn integral(&self, tau: f64, e: &[C64], lambda: &[C64]) -> f64 {
+        let [a, b, c] = self.poly;
+        let mut v = tau * (a + tau * (b / 2.0 + tau * c / 3.0));
+        for ((s, e), l) in self.s.iter().zip(e).zip(lambda) {
+            v += (s * (e - C64::new(1.0, 0.0)) / l).re;
+        }
+        v
+    }
+}
+
+/// φ(s, τ) = (e^{sτ} − 1)/s, accurate for small |sτ| (τ for s = 0).
+fn phi(s: C64, tau: f64) -> C64 {
+    if s.norm() == 0.0 {
+        return C64::new(tau, 0.0);
+    }
+    let (x, y) = (s.re * tau, s.im * tau);
+    let half = (0.5 * y).sin();
+    let em1 = C64::new(x.exp_m1() * y.cos() - 2.0 * half * half, x.exp() * y.sin());
+    em1 / s
+}
+
+/// The dissipation ∫₀^τ η̇ᵀC̃η̇ of one phase in closed form.
+#[derive(Debug, Clone)]
+struct Dissipation {
+    linear: f64,
+    /// 2 c_j p_vᵀC̃W_j per term (multiplies φ(λ_j, τ)).
+    cross: Vec<C64>,
+    /// (i, j, R, R') with R = ½c_i c_j Γ_ij/(λ_i + λ_j), R' likewise for λ_i + λ̄_j.
+    products: Vec<(usize, usize, C64, C64)>,
+    /// (i, j, ½ c_i c̄_j Γ'_ij, s) for the pairs evaluated through φ directly.
+    direct: Vec<(usize, usize, C64, C64)>,
+    constant: f64,
+}
+
+/// The phase constants.
+struct Phase {
+    t0: f64,
+    joint: Joint,
+    sol: Rc<ModeSolution>,
+    basis: Rc<Basis>,
+    poly: Vec<[f64; 3]>,
+    coef: Vec<C64>,
+    lambda: Vec<C64>,
+    /// Stuck joint angle, rad.
+    locked_angle: f64,
+    q1_start: f64,
+    w_start: f64,
+    a_start: f64,
+    law: HubLaw,
+    /// q1 (free hub) or the holding torque (stuck).
+    hub_signal: Signal,
+    dissipation: Dissipation,
+    /// Event signals: (driver's event index, signal, constant subtracted, accepted direction).
+    events: Vec<(usize, Signal, Direction)>,
+    quiet: f64,
+}
+
+/// The exact propagator ([module docs](self)).
 pub(crate) struct ExactPropagator {
     t: f64,
+    t_end: f64,
     y: Vec<f64>,
+    n: usize,
+    alpha: f64,
+    beta: f64,
+    free_basis: Option<Rc<Basis>>,
+    locked_basis: Option<Rc<Basis>>,
+    solutions: Vec<(JointKey, Rc<ModeSolution>)>,
+    phase: Option<Phase>,
+    finished: bool,
+    pending_restart: bool,
+    stats: Stats,
+    // scratch
+    e: Vec<C64>,
+    z: Vec<f64>,
 }
 
 impl ExactPropagator {
     pub(crate) fn new(
-        _sys: &mut ArmSystem,
+        sys: &mut ArmSystem,
         _motion: &FiniteMotion,
         _sample_interval: f64,
         t0: f64,
         y0: &[f64],
-        _t_end: f64,
+        t_end: f64,
     ) -> Result<Self, ExactError> {
-        let _ = (t0, y0);
-        Err(ExactError::Decomposition("not yet implemented".into()))
+        let (alpha, beta) = sys.eq.damping().map_or((0.0, 0.0), |d| {
+            (d.mass_coefficient, d.stiffness_coefficient)
+        });
+        let mut p = ExactPropagator {
+            t: t0,
+            t_end,
+            y: y0.to_vec(),
+            n: sys.n,
+            alpha,
+            beta,
+            free_basis: None,
+            locked_basis: None,
+            solutions: Vec::new(),
+            phase: None,
+            finished: false,
+            pending_restart: false,
+            stats: Stats::default(),
+            e: Vec::new(),
+            z: Vec::new(),
+        };
+        p.start(sys)?;
+        Ok(p)
     }
+
+    fn solution(
+        &mut self,
+        sys: &ArmSystem,
+        key: JointKey,
+    ) -> Result<(Rc<ModeSolution>, Rc<Basis>), ExactError> {
+        let locked = key == JointKey::Stick;
+        let basis = if locked {
+            if self.locked_basis.is_none() {
+                self.locked_basis = Some(Rc::new(Basis::locked(&sys.eq)?));
+            }
+            self.locked_basis.clone()
+        } else {
+            if self.free_basis.is_none() {
+                self.free_basis = Some(Rc::new(Basis::free(&sys.eq)?));
+            }
+            self.free_basis.clone()
+        }
+        .expect("basis just built");
+        if let Some((_, s)) = self.solutions.iter().find(|(k, _)| *k == key) {
+            return Ok((s.clone(), basis));
+        }
+        let sol = if locked {
+            ModeSolution::locked(&basis, self.alpha, self.beta)?
+        } else {
+            ModeSolution::moving(&basis, hub_law(sys, key), self.alpha, self.beta)?
+        };
+        let sol = Rc::new(sol);
+        self.solutions.push((key, sol.clone()));
+        Ok((sol, basis))
+    }
+
+    /// Builds the phase from (t, y) in the system's joint mode.
+    fn start(&mut self, sys: &mut ArmSystem) -> Result<(), ExactError> {
+        let n = self.n;
+        self.finished = self.t >= self.t_end;
+        self.pending_restart = false;
+        if !self.y.iter().all(|x| x.is_finite()) {
+            return Err(ExactError::NonFinite { time: self.t });
+        }
+        let key = JointKey::of(sys.joint).ok_or_else(|| {
+            ExactError::Decomposition("a driven hub is not piecewise linear".into())
+        })?;
+        let (sol, basis) = self.solution(sys, key)?;
+        let k = basis.k;
+        let mut z0 = vec![0.0; 2 * k];
+        basis.project(&self.y[..n], &mut z0[..k]);
+        basis.project(&self.y[n..2 * n], &mut z0[k..]);
+        let (poly, coef) = sol.phase(&z0)?;
+        let lambda: Vec<C64> = sol.terms.iter().map(|t| t.lambda).collect();
+        let locked = key == JointKey::Stick;
+        let law = if locked {
+            HubLaw {
+                torque: 0.0,
+                stiffness: 0.0,
+                damping: 0.0,
+            }
+        } else {
+            hub_law(sys, key)
+        };
+        // q1 (free hub) or the holding torque hᵀη̈ = hᵀ(−K̃η − C̃η̇) (stuck).
+        let hub_ell: Vec<(usize, f64)> = if locked {
+            (0..k)
+                .flat_map(|i| {
+                    let h = basis.hold[i];
+                    [
+                        (i, -h * sol.stiffness[i * k + i]),
+                        (k + i, -h * sol.damping[i * k + i]),
+                    ]
+                })
+                .collect()
+        } else {
+            (0..k).map(|i| (i, basis.hub[i])).collect()
+        };
+        let hub_signal = Signal::new(&hub_ell, 0.0, &poly, &sol, &coef);
+        let mut events = Vec::new();
+        match (sys.joint, sys.friction) {
+            (Joint::Friction(JointMode::Slip(s)), Some(f)) => {
+                let rate: Vec<(usize, f64)> =
+                    (0..k).map(|i| (k + i, s as f64 * basis.hub[i])).collect();
+                events.push((
+                    0,
+                    Signal::new(&rate, -f.stick_band, &poly, &sol, &coef),
+                    Direction::Falling,
+                ));
+                events.push((
+                    1,
+                    Signal::new(&rate, 0.0, &poly, &sol, &coef),
+                    Direction::Falling,
+                ));
+            }
+            (Joint::Friction(JointMode::Stick), Some(f)) => {
+                let motor = sys.control.map_or(0.0, |c| c.torque(self.y[0], 0.0));
+                let plus: Vec<(usize, f64)> = hub_ell.clone();
+                let minus: Vec<(usize, f64)> = hub_ell.iter().map(|&(c, l)| (c, -l)).collect();
+                events.push((
+                    0,
+                    Signal::new(&plus, -motor - f.static_torque, &poly, &sol, &coef),
+                    Direction::Rising,
+                ));
+                events.push((
+                    0,
+                    Signal::new(&minus, motor - f.static_torque, &poly, &sol, &coef),
+                    Direction::Rising,
+                ));
+            }
+            _ => {}
+        }
+        let dissipation = dissipation(&sol, &poly, &coef, k);
+        let w = 4.0 * f64::EPSILON * self.t.abs().max(1.0) + EVENT_TOL;
+        self.e = vec![C64::new(0.0, 0.0); sol.terms.len()];
+        self.z = vec![0.0; 2 * k];
+        self.phase = Some(Phase {
+            t0: self.t,
+            joint: sys.joint,
+            locked_angle: self.y[0],
+            q1_start: self.y[0],
+            w_start: self.y[2 * n],
+            a_start: self.y[2 * n + 1],
+            law,
+            hub_signal,
+            dissipation,
+            events,
+            quiet: 10.0 * w,
+            sol,
+            basis,
+            poly,
+            coef,
+            lambda,
+        });
+        Ok(())
+    }
+
+    fn exps(&mut self, tau: f64) {
+        let phase = self.phase.as_ref().expect("phase");
+        for (e, l) in self.e.iter_mut().zip(&phase.lambda) {
+            let m = (l.re * tau).exp();
+            let (s, c) = (l.im * tau).sin_cos();
+            *e = C64::new(m * c, m * s);
+        }
+    }
+
+    /// The state y = (q, v, W, A) at phase time τ into `out` (uses `self.e` for τ).
+    fn state_at(&mut self, tau: f64, out: &mut [f64]) {
+        self.stats.evaluations += 1;
+        let phase = self.phase.as_ref().expect("phase");
+        let n = self.n;
+        let sol = &phase.sol;
+        let k = sol.k;
+        for (z, p) in self.z.iter_mut().zip(&phase.poly) {
+            *z = p[0] + tau * (p[1] + tau * p[2]);
+        }
+        for ((t, c), e) in sol.terms.iter().zip(&phase.coef).zip(&self.e) {
+            let ce = c * e;
+            for &(i, w) in &t.w {
+                self.z[i] += (ce * w).re;
+            }
+        }
+        phase.basis.expand(&self.z[..k], &mut out[..n]);
+        phase.basis.expand(&self.z[k..], &mut out[n..2 * n]);
+        let lambda = &phase.lambda;
+        let d = dissipated(&phase.dissipation, tau, &self.e, lambda);
+        match phase.joint {
+            Joint::Friction(JointMode::Stick) => {
+                out[0] = phase.locked_angle;
+                out[n] = 0.0;
+                out[2 * n] = phase.w_start - d;
+                out[2 * n + 1] = phase.a_start + phase.hub_signal.integral(tau, &self.e, lambda);
+            }
+            _ => {
+                let q1 = out[0];
+                let (l, q10) = (phase.law, phase.q1_start);
+                let int_q1 = if l.stiffness != 0.0 {
+                    phase.hub_signal.integral(tau, &self.e, lambda)
+                } else {
+                    0.0
+                };
+                out[2 * n] = phase.w_start + l.torque * (q1 - q10)
+                    - 0.5 * l.stiffness * (q1 * q1 - q10 * q10)
+                    - d;
+                out[2 * n + 1] =
+                    phase.a_start + l.torque * tau - l.damping * (q1 - q10) - l.stiffness * int_q1;
+            }
+        }
+    }
+
+    /// Earliest accepted crossing in (τa, τb]: (event index, τ, direction).
+    fn find_event(
+        &mut self,
+        tau_a: f64,
+        tau_b: f64,
+    ) -> Result<Option<(usize, f64, Direction)>, ExactError> {
+        let phase = self.phase.as_ref().expect("phase");
+        if phase.events.is_empty() {
+            return Ok(None);
+        }
+        let lambda = phase.lambda.clone();
+        let mut best: Option<(usize, f64, Direction)> = None;
+        let mut e = self.e.clone();
+        let exps = |tau: f64, e: &mut [C64]| {
+            for (e, l) in e.iter_mut().zip(&lambda) {
+                let m = (l.re * tau).exp();
+                let (s, c) = (l.im * tau).sin_cos();
+                *e = C64::new(m * c, m * s);
+            }
+        };
+        for (index, sig, dir) in &phase.events {
+            let mut ta = tau_a.max(phase.quiet);
+            if ta >= tau_b {
+                continue;
+            }
+            let upper = best.map_or(tau_b, |(_, t, _)| t);
+            let mut steps = 0u64;
+            exps(ta, &mut e);
+            let (mut ga, mut gpa, _) = sig.value_slope_bound(ta, &e, &lambda, 0.0);
+            while ta < upper {
+                steps += 1;
+                if steps > MAX_MARCH_STEPS {
+                    return Err(ExactError::TooManySteps {
+                        time: phase.t0 + ta,
+                        steps: MAX_MARCH_STEPS,
+                    });
+                }
+                let span = upper - ta;
+                let (_, _, l2) = sig.value_slope_bound(ta, &e, &lambda, span);
+                let sigma = if ga != 0.0 { ga.signum() } else { gpa.signum() };
+                let h = safe_step(ga.abs(), sigma * gpa, l2);
+                let min_step = 4.0 * f64::EPSILON * (phase.t0 + ta).abs().max(1.0);
+                let tb = (ta + h.max(min_step)).min(upper);
+                exps(tb, &mut e);
+                let (gb, gpb, _) = sig.value_slope_bound(tb, &e, &lambda, 0.0);
+                if ga != 0.0 && crosses(ga, gb) {
+                    let direction = if ga < 0.0 {
+                        Direction::Rising
+                    } else {
+                        Direction::Falling
+                    };
+                    if dir.accepts(direction) {
+                        let mut ee = e.clone();
+                        let root = brent(
+                            |tau| {
+                                exps(tau, &mut ee);
+                                sig.value(tau, &ee)
+                            },
+                            ta,
+                            tb,
+                            ga,
+                            gb,
+                            EVENT_TOL,
+                        );
+                        if best.is_none_or(|(_, t, _)| root < t) {
+                            best = Some((*index, root, direction));
+                        }
+                        break;
+                    }
+                }
+                ta = tb;
+                ga = gb;
+                gpa = gpb;
+            }
+        }
+        Ok(best)
+    }
+}
+
+/// Largest h with |g| + g'h − L₂h²/2 > 0 (g' taken towards zero as negative).
+fn safe_step(abs_g: f64, slope_away: f64, l2: f64) -> f64 {
+    if l2 <= 0.0 {
+        return if slope_away >= 0.0 {
+            f64::INFINITY
+        } else {
+            abs_g / -slope_away
+        };
+    }
+    let disc = slope_away * slope_away + 2.0 * l2 * abs_g;
+    let h = (slope_away + disc.sqrt()) / l2;
+    // Where slope_away < 0 the formula cancels; use the conjugate form.
+    if slope_away < 0.0 {
+        2.0 * abs_g / (disc.sqrt() - slope_away)
+    } else {
+        h
+    }
+}
+
+fn hub_law(sys: &ArmSystem, key: JointKey) -> HubLaw {
+    let c = sys.control.unwrap_or_default();
+    let mut law = HubLaw {
+        torque: c.torque + c.stiffness * c.set_angle,
+        stiffness: c.stiffness,
+        damping: c.damping,
+    };
+    if let (JointKey::Slip(s), Some(f)) = (key, sys.friction) {
+        law.torque -= s as f64 * f.coulomb_torque;
+        law.damping += f.viscous;
+    }
+    law
+}
+
+fn dissipation(sol: &ModeSolution, poly: &[[f64; 3]], coef: &[C64], k: usize) -> Dissipation {
+    let terms = &sol.terms;
+    let cm = &sol.damping;
+    // C̃ W_j^v for each term, and C̃ p_v.
+    let cw: Vec<Vec<C64>> = terms
+        .iter()
+        .map(|t| {
+            let mut g = vec![C64::new(0.0, 0.0); k];
+            for &(i, w) in &t.w {
+                if i >= k {
+                    let a = i - k;
+                    for (b, gb) in g.iter_mut().enumerate() {
+                        let c = cm[b * k + a];
+                        if c != 0.0 {
+                            *gb += w * c;
+                        }
+                    }
+                }
+            }
+            g
+        })
+        .collect();
+    let pv: Vec<f64> = (0..k).map(|i| poly[k + i][0]).collect();
+    let cpv: Vec<f64> = (0..k)
+        .map(|b| (0..k).map(|a| cm[b * k + a] * pv[a]).sum())
+        .collect();
+    let linear: f64 = pv.iter().zip(&cpv).map(|(a, b)| a * b).sum();
+    let cross: Vec<C64> = terms
+        .iter()
+        .zip(coef)
+        .map(|(t, c)| {
+            let mut acc = C64::new(0.0, 0.0);
+            for &(i, w) in &t.w {
+                if i >= k {
+                    acc += w * cpv[i - k];
+                }
+            }
+            acc * c * 2.0
+        })
+        .collect();
+    let mut products = Vec::new();
+    let mut direct = Vec::new();
+    let mut constant = 0.0;
+    for (i, ti) in terms.iter().enumerate() {
+        for (j, tj) in terms.iter().enumerate() {
+            let mut g = C64::new(0.0, 0.0);
+            let mut gc = C64::new(0.0, 0.0);
+            for &(a, w) in &ti.w {
+                if a >= k {
+                    g += w * cw[j][a - k];
+                    gc += w * cw[j][a - k].conj();
+                }
+            }
+            if g.norm() == 0.0 && gc.norm() == 0.0 {
+                continue;
+            }
+            let (ci, cj) = (coef[i], coef[j]);
+            let s1 = ti.lambda + tj.lambda;
+            let s2 = ti.lambda + tj.lambda.conj();
+            let scale = ti.lambda.norm().max(tj.lambda.norm());
+            let a1 = ci * cj * g * 0.5;
+            let a2 = ci * cj.conj() * gc * 0.5;
+            let (r1, r2);
+            if s1.norm() > 1e-6 * scale {
+                r1 = a1 / s1;
+            } else {
+                r1 = C64::new(0.0, 0.0);
+                direct.push((i, j, a1, s1));
+            }
+            if i != j && s2.norm() > 1e-6 * scale {
+                r2 = a2 / s2;
+            } else {
+                r2 = C64::new(0.0, 0.0);
+                direct.push((i, j, a2, s2));
+            }
+            constant += (r1 + r2).re;
+            products.push((i, j, r1, r2));
+        }
+    }
+    Dissipation {
+        linear,
+        cross,
+        products,
+        direct,
+        constant,
+    }
+}
+
+fn dissipated(d: &Dissipation, tau: f64, e: &[C64], lambda: &[C64]) -> f64 {
+    let mut v = d.linear * tau - d.constant;
+    for ((c, l), _) in d.cross.iter().zip(lambda).zip(e) {
+        v += (c * phi(*l, tau)).re;
+    }
+    for &(i, j, r1, r2) in &d.products {
+        v += (r1 * e[i] * e[j] + r2 * e[i] * e[j].conj()).re;
+    }
+    for &(i, j, a, s) in &d.direct {
+        let _ = (i, j);
+        v += (a * phi(s, tau)).re;
+    }
+    v
 }
 
 impl Propagator for ExactPropagator {
     fn advance(
         &mut self,
-        _sys: &mut ArmSystem,
-        _clock: &mut SampleClock,
-        _on_sample: &mut dyn FnMut(f64, &[f64]),
+        sys: &mut ArmSystem,
+        clock: &mut SampleClock,
+        on_sample: &mut dyn FnMut(f64, &[f64]),
     ) -> Result<Stop, PropagateError> {
-        Ok(Stop::Finished)
+        if self.pending_restart {
+            self.start(sys)?;
+        }
+        let tol = |t: f64| 4.0 * f64::EPSILON * t.abs().max(1.0);
+        while let Some(ts) = clock.peek() {
+            let d = ts - self.t;
+            if d > tol(self.t) {
+                break;
+            }
+            if d.abs() <= tol(self.t) {
+                on_sample(ts, &self.y);
+            }
+            clock.pop();
+        }
+        let t0 = self.phase.as_ref().expect("phase").t0;
+        let mut buf = vec![0.0; self.y.len()];
+        loop {
+            if self.finished || self.t >= self.t_end {
+                self.finished = true;
+                return Ok(Stop::Finished);
+            }
+            let next = clock.peek().filter(|&ts| ts <= self.t_end);
+            let t_next = next.unwrap_or(self.t_end);
+            if let Some((index, tau, direction)) = self.find_event(self.t - t0, t_next - t0)? {
+                let time = t0 + tau;
+                self.exps(tau);
+                self.state_at(tau, &mut buf);
+                if !buf.iter().all(|x| x.is_finite()) {
+                    return Err(ExactError::NonFinite { time }.into());
+                }
+                // Samples up to and including the event time.
+                while let Some(ts) = clock.peek() {
+                    if ts > time {
+                        break;
+                    }
+                    on_sample(ts, &buf);
+                    clock.pop();
+                }
+                self.y.copy_from_slice(&buf);
+                self.t = time;
+                self.pending_restart = true;
+                return Ok(Stop::Event {
+                    index,
+                    time,
+                    direction,
+                });
+            }
+            let tau = t_next - t0;
+            self.exps(tau);
+            self.state_at(tau, &mut buf);
+            if !buf.iter().all(|x| x.is_finite()) {
+                return Err(ExactError::NonFinite { time: t_next }.into());
+            }
+            self.y.copy_from_slice(&buf);
+            self.t = t_next;
+            if next.is_some() {
+                on_sample(t_next, &self.y);
+                clock.pop();
+            }
+            if t_next >= self.t_end {
+                self.finished = true;
+            }
+        }
     }
+
     fn time(&self) -> f64 {
         self.t
     }
+
     fn state(&self) -> &[f64] {
         &self.y
     }
-    fn restart(&mut self, _sys: &mut ArmSystem, _t: f64, _y: &[f64]) -> Result<(), PropagateError> {
+
+    fn restart(&mut self, sys: &mut ArmSystem, t: f64, y: &[f64]) -> Result<(), PropagateError> {
+        self.t = t;
+        self.y.copy_from_slice(y);
+        self.start(sys)?;
         Ok(())
     }
+
     fn stats(&self) -> Stats {
-        Stats::default()
+        self.stats
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    use crate::dynamics::equations::{ArmEquations, Damping, Model};
+    use crate::model::Arm;
+
+    /// z(τ) of a phase, evaluated directly.
+    fn z_at(sol: &ModeSolution, poly: &[[f64; 3]], coef: &[C64], tau: f64) -> Vec<f64> {
+        let mut z: Vec<f64> = poly.iter().map(|p| p[0] + tau * (p[1] + tau * p[2])).collect();
+        for (t, c) in sol.terms.iter().zip(coef) {
+            let e = (t.lambda * tau).exp();
+            for &(i, w) in &t.w {
+                z[i] += (c * e * w).re;
+            }
+        }
+        z
+    }
+
+    #[test]
+    fn dissipation_matches_a_quadrature_of_the_closed_form() {
+        let damping = Damping {
+            mass_coefficient: 0.2,
+            stiffness_coefficient: 2e-5,
+        };
+        let eq = ArmEquations::new(&Arm::paper(), 1.05, 6, Model::Linear, Some(damping)).unwrap();
+        let basis = Basis::free(&eq).unwrap();
+        let law = HubLaw {
+            torque: -0.08,
+            stiffness: 0.0,
+            damping: 0.005,
+        };
+        for sol in [
+            ModeSolution::moving(&basis, law, 0.2, 2e-5).unwrap(),
+            ModeSolution::locked(&Basis::locked(&eq).unwrap(), 0.2, 2e-5).unwrap(),
+        ] {
+            let k = sol.k;
+            let z0: Vec<f64> = (0..2 * k).map(|i| 0.01 * ((i as f64) * 0.77).sin()).collect();
+            let (poly, coef) = sol.phase(&z0).unwrap();
+            let z = z_at(&sol, &poly, &coef, 0.0);
+            for i in 0..2 * k {
+                assert!((z[i] - z0[i]).abs() < 1e-11, "{i}: {} vs {}", z[i], z0[i]);
+            }
+            let d = dissipation(&sol, &poly, &coef, k);
+            let lambda: Vec<C64> = sol.terms.iter().map(|t| t.lambda).collect();
+            let power = |tau: f64| {
+                let z = z_at(&sol, &poly, &coef, tau);
+                let mut p = 0.0;
+                for a in 0..k {
+                    for b in 0..k {
+                        p += z[k + a] * sol.damping[a * k + b] * z[k + b];
+                    }
+                }
+                p
+            };
+            // Composite Gauss–Legendre (5 points) on a fine grid.
+            let (xg, wg) = (
+                [0.0, -0.538469310105683, 0.538469310105683, -0.906179845938664, 0.906179845938664],
+                [0.568888888888889, 0.478628670499366, 0.478628670499366, 0.236926885056189, 0.236926885056189],
+            );
+            let tau = 0.01;
+            let cells = 20000;
+            let hcell = tau / cells as f64;
+            let mut quad = 0.0;
+            for c in 0..cells {
+                let mid = (c as f64 + 0.5) * hcell;
+                for (x, w) in xg.iter().zip(&wg) {
+                    quad += 0.5 * hcell * w * power(mid + 0.5 * hcell * x);
+                }
+            }
+            let e: Vec<C64> = lambda.iter().map(|l| (l * tau).exp()).collect();
+            let closed = dissipated(&d, tau, &e, &lambda);
+            assert!(
+                (closed - quad).abs() < 1e-10 * quad.abs(),
+                "classical {}: closed {closed:e} vs quadrature {quad:e}",
+                sol.classical
+            );
+        }
+    }
+
+    #[test]
+    fn free_basis_is_orthonormal() {
+        let eq = ArmEquations::new(&Arm::paper(), 1.05, 10, Model::Linear, None).unwrap();
+        let basis = Basis::free(&eq).unwrap();
+        let (n, k) = (eq.dofs(), basis.k);
+        // P B = I and the modal energies against the physical ones.
+        let mut worst_m = 0.0f64;
+        let mut worst_k = 0.0f64;
+        for i in 0..k {
+            let mut e = vec![0.0; k];
+            e[i] = 1.0;
+            let mut q = vec![0.0; n];
+            basis.expand(&e, &mut q);
+            let u = eq.mesh().relative_to_absolute(&q);
+            for j in 0..k {
+                let mut f = vec![0.0; k];
+                f[j] = 1.0;
+                let mut r = vec![0.0; n];
+                basis.expand(&f, &mut r);
+                let w = eq.mesh().relative_to_absolute(&r);
+                let m = eq.base_mass().bilinear(&u, &w) - if i == j { 1.0 } else { 0.0 };
+                let kk = eq.stiffness().bilinear(&u, &w) - if i == j { basis.omega2[i] } else { 0.0 };
+                let scale = (basis.omega2[i].max(1.0) * basis.omega2[j].max(1.0)).sqrt();
+                worst_m = worst_m.max(m.abs());
+                worst_k = worst_k.max(kk.abs() / scale);
+            }
+        }
+        // K in absolute coordinates: the rigid rotation's rᵀKr is the round-off of the
+        // physical stiffness (the driver's strain energy uses relative coordinates).
+        assert!(worst_m < 1e-13 && worst_k < 1e-9, "M {worst_m:e}, K {worst_k:e}");
+    }
+
+    #[test]
+    fn safe_step_keeps_the_sign() {
+        // g = 1 − τ²/2 with |g''| = 1: the root is at √2.
+        let h = safe_step(1.0, 0.0, 1.0);
+        assert!((h - 2f64.sqrt()).abs() < 1e-15);
+        // moving towards zero linearly: g = 1 − τ, L2 = 0 → h = 1.
+        assert!((safe_step(1.0, -1.0, 0.0) - 1.0).abs() < 1e-15);
+        // conjugate form agrees with the plain one
+        let (g, s, l) = (0.3, -2.0, 5.0);
+        let h = safe_step(g, s, l);
+        assert!((g + s * h - l * h * h / 2.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn phi_is_accurate_near_zero() {
+        let s = C64::new(-1e-12, 3e-13);
+        let v = phi(s, 2.0);
+        assert!((v.re - 2.0).abs() < 1e-11 && v.im.abs() < 1e-11);
+        let s = C64::new(-3.0, 40.0);
+        let exact = ((s * 0.7).exp() - C64::new(1.0, 0.0)) / s;
+        assert!((phi(s, 0.7) - exact).norm() < 1e-15);
     }
 }

@@ -1,0 +1,756 @@
+//! The modal form of the `linear` model in one joint mode, and its closed-form solution
+//! (derivation in the [parent module](super)).
+
+use super::ExactError;
+use crate::dynamics::equations::ArmEquations;
+use crate::modes::{FeProblem, ModalBeam, fe_modes};
+use nalgebra::{Complex, DMatrix, DVector};
+
+pub(crate) type C64 = Complex<f64>;
+
+/// A modal basis of the arm for one hub condition.
+#[derive(Debug, Clone)]
+pub(crate) struct Basis {
+    /// Number of modal coordinates k.
+    pub k: usize,
+    /// n × k, row-major: the paper's coordinates q = B η (and v = B η̇).
+    pub to_q: Vec<f64>,
+    /// k × n, row-major: η = P q (and η̇ = P v); P B = I.
+    pub from_q: Vec<f64>,
+    /// ω² of each coordinate, rad²/s² (0 for the rigid rotation).
+    pub omega2: Vec<f64>,
+    /// Whether coordinate 0 is the rigid rotation (free hub).
+    pub rigid: bool,
+    /// α-part of the modal damping: N = Uᵀ M_w U for the relative elastic shapes U (k × k).
+    pub mass_form: Vec<f64>,
+    /// Hub entry of each shape (q1 = aᵀη for the free hub; zeros when locked).
+    pub hub: Vec<f64>,
+    /// Locked hub: h = Ψᵀc, the hub torque of a unit modal acceleration (τ_hold = hᵀη̈).
+    pub hold: Vec<f64>,
+}
+
+fn modal_beam(eq: &ArmEquations) -> ModalBeam {
+    ModalBeam {
+        length: eq.mesh().length,
+        linear_density: eq.linear_density(),
+        flexural_rigidity: eq.flexural_rigidity(),
+        hub_inertia: eq.hub_inertia(),
+        tip_mass: eq.tip_mass(),
+    }
+}
+
+/// M_w u for a vector with entry 0 ignored: link mass + tip mass on the elastic entries.
+fn elastic_mass_times(eq: &ArmEquations, u: &[f64]) -> Vec<f64> {
+    let mut d = u.to_vec();
+    d[0] = 0.0;
+    let mut out = vec![0.0; d.len()];
+    eq.link_mass().mul_vec(&d, &mut out);
+    let tip = eq.mesh().tip();
+    out[tip] += eq.tip_mass() * d[tip];
+    out[0] = 0.0;
+    out
+}
+
+impl Basis {
+    /// The free-hub basis: the rigid rotation r/√(rᵀM₀r) and the flexible modes of
+    /// `K U = ω² M₀ U` (absolute coordinates), mapped to the paper's coordinates.
+    pub fn free(eq: &ArmEquations) -> Result<Self, ExactError> {
+        let n = eq.dofs();
+        let mesh = *eq.mesh();
+        let modes = fe_modes(&modal_beam(eq), FeProblem::Free, mesh.elements, n - 1)
+            .map_err(|e| ExactError::Decomposition(e.to_string()))?;
+        let m0 = eq.base_mass();
+        let r = eq.rigid_rotation().to_vec();
+        let j0 = m0.bilinear(&r, &r);
+        let mut shapes: Vec<Vec<f64>> = vec![r.iter().map(|x| x / j0.sqrt()).collect()];
+        let mut omega2 = vec![0.0];
+        for i in 0..modes.len() {
+            shapes.push(modes.shape(i).to_vec());
+            omega2.push(modes.eigenvalues()[i]);
+        }
+        Ok(Self::assemble(eq, &shapes, omega2, true))
+    }
+
+    /// The locked-hub basis: the modes of `K d = ω² M_w d` on the elastic coordinates.
+    pub fn locked(eq: &ArmEquations) -> Result<Self, ExactError> {
+        let n = eq.dofs();
+        let mesh = *eq.mesh();
+        let modes = fe_modes(&modal_beam(eq), FeProblem::Locked, mesh.elements, n - 1)
+            .map_err(|e| ExactError::Decomposition(e.to_string()))?;
+        let shapes: Vec<Vec<f64>> = (0..modes.len()).map(|i| modes.shape(i).to_vec()).collect();
+        Ok(Self::assemble(
+            eq,
+            &shapes,
+            modes.eigenvalues().to_vec(),
+            false,
+        ))
+    }
+
+    fn assemble(eq: &ArmEquations, shapes: &[Vec<f64>], omega2: Vec<f64>, rigid: bool) -> Self {
+        let n = eq.dofs();
+        let k = shapes.len();
+        let mesh = *eq.mesh();
+        let m0 = eq.base_mass();
+        // Columns of B: the shapes in the paper's coordinates.
+        let rel: Vec<Vec<f64>> = shapes
+            .iter()
+            .map(|s| {
+                if rigid {
+                    mesh.absolute_to_relative(s)
+                } else {
+                    s.clone()
+                }
+            })
+            .collect();
+        let mut to_q = vec![0.0; n * k];
+        for (j, col) in rel.iter().enumerate() {
+            for i in 0..n {
+                to_q[i * k + j] = col[i];
+            }
+        }
+        // Rows of P: η = ΦᵀM₀ T q (free) or ΨᵀM_w d (locked).
+        let mut from_q = vec![0.0; k * n];
+        let r = eq.rigid_rotation();
+        for (j, s) in shapes.iter().enumerate() {
+            let row = &mut from_q[j * n..(j + 1) * n];
+            if rigid {
+                let mut g = vec![0.0; n];
+                m0.mul_vec(s, &mut g);
+                row.copy_from_slice(&g);
+                // Tᵀg: entry 0 is rᵀg (T = I + (r − e₀)e₀ᵀ).
+                row[0] = r.iter().zip(&g).map(|(a, b)| a * b).sum();
+            } else {
+                let g = elastic_mass_times(eq, s);
+                row.copy_from_slice(&g);
+            }
+        }
+        // N = Uᵀ M_w U over the relative elastic parts (entry 0 excluded).
+        let mw_u: Vec<Vec<f64>> = rel.iter().map(|u| elastic_mass_times(eq, u)).collect();
+        let mut mass_form = vec![0.0; k * k];
+        for i in 0..k {
+            for j in 0..k {
+                mass_form[i * k + j] = (1..n).map(|p| rel[i][p] * mw_u[j][p]).sum();
+            }
+        }
+        let hub: Vec<f64> = (0..k).map(|j| to_q[j]).collect();
+        // c = (M₀ r)_e: the hub–link coupling of the relative mass matrix.
+        let mut c = vec![0.0; n];
+        m0.mul_vec(r, &mut c);
+        c[0] = 0.0;
+        let hold = if rigid {
+            vec![0.0; k]
+        } else {
+            rel.iter()
+                .map(|s| s.iter().zip(&c).map(|(a, b)| a * b).sum())
+                .collect()
+        };
+        Basis {
+            k,
+            to_q,
+            from_q,
+            omega2,
+            rigid,
+            mass_form,
+            hub,
+            hold,
+        }
+    }
+
+    /// η = P q.
+    pub fn project(&self, q: &[f64], out: &mut [f64]) {
+        let n = q.len();
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = self.from_q[j * n..(j + 1) * n]
+                .iter()
+                .zip(q)
+                .map(|(a, b)| a * b)
+                .sum();
+        }
+    }
+
+    /// q = B η.
+    pub fn expand(&self, eta: &[f64], out: &mut [f64]) {
+        let k = self.k;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.to_q[i * k..(i + 1) * k]
+                .iter()
+                .zip(eta)
+                .map(|(a, b)| a * b)
+                .sum();
+        }
+    }
+}
+
+/// The joint torque law of a moving hub: τ = τ0 − k_p q1 − c_j q̇1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct HubLaw {
+    /// Constant torque, N m (motor + set-angle term − Coulomb).
+    pub torque: f64,
+    /// Stiffness k_p, N m/rad.
+    pub stiffness: f64,
+    /// Damping c_j, N m s/rad (PD + viscous friction).
+    pub damping: f64,
+}
+
+/// One term of the closed form: Re(coef · W · e^{λτ}) summed over a representative set
+/// (complex eigenvalues with Im λ > 0, weight 2, and real ones, weight 1).
+#[derive(Debug, Clone)]
+pub(crate) struct Term {
+    pub lambda: C64,
+    /// Weight 2 (complex pair) or 1 (real eigenvalue).
+    pub weight: f64,
+    /// Non-zero entries of W over z = (η, η̇) (index, value).
+    pub w: Vec<(usize, C64)>,
+}
+
+/// How β is found from z(0).
+#[derive(Debug, Clone)]
+enum Amplitudes {
+    /// One oscillator per elastic coordinate i: terms `first..first + count` belong to it.
+    Oscillators(Vec<Oscillator>),
+    /// Dense: z_core(0) − z_p = V β over all eigenvectors (conjugates explicit).
+    Dense {
+        lu: nalgebra::LU<C64, nalgebra::Dyn, nalgebra::Dyn>,
+        /// For each column of V: (term index, conjugated?).
+        columns: Vec<(usize, bool)>,
+        scale: Vec<f64>,
+    },
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Oscillator {
+    coordinate: usize,
+    sigma: f64,
+    /// Underdamped: one term; overdamped: two.
+    term: usize,
+    overdamped: bool,
+}
+
+/// The closed-form solution in one joint mode: z(τ) = p(τ) + Σ Re(coef_j W_j e^{λ_j τ}).
+#[derive(Debug, Clone)]
+pub(crate) struct ModeSolution {
+    pub k: usize,
+    pub terms: Vec<Term>,
+    amplitudes: Amplitudes,
+    /// Core z-indices (those not given by polynomials).
+    core: Vec<usize>,
+    /// Particular (constant) solution on the core, z units.
+    particular: Vec<f64>,
+    /// η_0 is a quadrature of η̇_0 (free hub without stiffness).
+    cyclic: bool,
+    /// η̇_0 is a polynomial (free hub without stiffness and joint damping): η̈_0 = f_0.
+    polynomial_rate: bool,
+    /// Modal force of the constant torque, f̃ = τ0 a.
+    force: Vec<f64>,
+    /// Modal damping C̃ (k × k), for the dissipation.
+    pub damping: Vec<f64>,
+    /// Modal stiffness K̃ (k × k) including the hub's k_p.
+    pub stiffness: Vec<f64>,
+    /// Whether C̃ and K̃ are diagonal (classical modes).
+    pub classical: bool,
+}
+
+/// Near-critical oscillators are split to this relative distance from the double root.
+const CRITICAL_SPLIT: f64 = 1e-7;
+
+impl ModeSolution {
+    /// The free (slipping) hub with torque law `law`; α, β Rayleigh coefficients.
+    pub fn moving(basis: &Basis, law: HubLaw, alpha: f64, beta: f64) -> Result<Self, ExactError> {
+        let k = basis.k;
+        let a = &basis.hub;
+        let mut stiffness = vec![0.0; k * k];
+        let mut damping = vec![0.0; k * k];
+        for i in 0..k {
+            stiffness[i * k + i] = basis.omega2[i];
+            damping[i * k + i] = beta * basis.omega2[i];
+            for j in 0..k {
+                stiffness[i * k + j] += law.stiffness * a[i] * a[j];
+                damping[i * k + j] +=
+                    alpha * basis.mass_form[i * k + j] + law.damping * a[i] * a[j];
+            }
+        }
+        let force: Vec<f64> = a.iter().map(|x| law.torque * x).collect();
+        let cyclic = law.stiffness == 0.0;
+        let polynomial_rate = cyclic && law.damping == 0.0;
+        let classical = alpha == 0.0 && law.damping == 0.0 && law.stiffness == 0.0;
+        Self::build(
+            basis,
+            stiffness,
+            damping,
+            force,
+            cyclic,
+            polynomial_rate,
+            classical,
+        )
+    }
+
+    /// The locked hub (stuck joint): classical modes of the clamped link.
+    pub fn locked(basis: &Basis, alpha: f64, beta: f64) -> Result<Self, ExactError> {
+        let k = basis.k;
+        let mut stiffness = vec![0.0; k * k];
+        let mut damping = vec![0.0; k * k];
+        for i in 0..k {
+            stiffness[i * k + i] = basis.omega2[i];
+            damping[i * k + i] = alpha + beta * basis.omega2[i];
+        }
+        Self::build(basis, stiffness, damping, vec![0.0; k], false, false, true)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn build(
+        basis: &Basis,
+        stiffness: Vec<f64>,
+        damping: Vec<f64>,
+        force: Vec<f64>,
+        cyclic: bool,
+        polynomial_rate: bool,
+        classical: bool,
+    ) -> Result<Self, ExactError> {
+        let k = basis.k;
+        let rigid = basis.rigid;
+        // Core: positions (without η_0 if cyclic), velocities (without η̇_0 if polynomial).
+        let mut core: Vec<usize> = Vec::with_capacity(2 * k);
+        for i in 0..k {
+            if !(rigid && i == 0 && cyclic) {
+                core.push(i);
+            }
+        }
+        for i in 0..k {
+            if !(rigid && i == 0 && polynomial_rate) {
+                core.push(k + i);
+            }
+        }
+        let mut sol = ModeSolution {
+            k,
+            terms: Vec::new(),
+            amplitudes: Amplitudes::Oscillators(Vec::new()),
+            core,
+            particular: Vec::new(),
+            cyclic: rigid && cyclic,
+            polynomial_rate: rigid && polynomial_rate,
+            force,
+            damping,
+            stiffness,
+            classical,
+        };
+        if classical {
+            sol.build_oscillators(basis)?;
+        } else {
+            sol.build_dense(basis)?;
+        }
+        Ok(sol)
+    }
+
+    fn build_oscillators(&mut self, basis: &Basis) -> Result<(), ExactError> {
+        let k = self.k;
+        let mut osc = Vec::new();
+        let mut particular = vec![0.0; 2 * k];
+        let first = usize::from(basis.rigid);
+        if basis.rigid && !self.polynomial_rate {
+            return Err(ExactError::Decomposition(
+                "classical modes need a hub without stiffness and damping".into(),
+            ));
+        }
+        for i in first..k {
+            let w2 = self.stiffness[i * k + i];
+            if w2.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                return Err(ExactError::Decomposition(format!(
+                    "flexible mode {i} has ω² = {w2:e} ≤ 0"
+                )));
+            }
+            let omega = w2.sqrt();
+            let sigma = 0.5 * self.damping[i * k + i];
+            particular[i] = self.force[i] / w2;
+            let disc = sigma * sigma - w2;
+            let term = self.terms.len();
+            if disc < -(CRITICAL_SPLIT * omega).powi(2) {
+                let wd = (-disc).sqrt();
+                let lambda = C64::new(-sigma, wd);
+                self.terms.push(Term {
+                    lambda,
+                    weight: 2.0,
+                    w: vec![(i, C64::new(1.0, 0.0)), (k + i, lambda)],
+                });
+                osc.push(Oscillator {
+                    coordinate: i,
+                    sigma,
+                    term,
+                    overdamped: false,
+                });
+            } else {
+                let kappa = disc.max(0.0).sqrt().max(CRITICAL_SPLIT * omega);
+                // λ1 = −σ + κ computed without cancellation: (−σ + κ)(−σ − κ) = ω² (for κ² = σ² − ω²).
+                let l2 = -sigma - kappa;
+                let l1 = if disc > 0.0 { w2 / l2 } else { -sigma + kappa };
+                for l in [l1, l2] {
+                    let lambda = C64::new(l, 0.0);
+                    self.terms.push(Term {
+                        lambda,
+                        weight: 1.0,
+                        w: vec![(i, C64::new(1.0, 0.0)), (k + i, lambda)],
+                    });
+                }
+                osc.push(Oscillator {
+                    coordinate: i,
+                    sigma,
+                    term,
+                    overdamped: true,
+                });
+            }
+        }
+        self.particular = self.core.iter().map(|&c| particular[c]).collect();
+        self.amplitudes = Amplitudes::Oscillators(osc);
+        Ok(())
+    }
+
+    fn build_dense(&mut self, basis: &Basis) -> Result<(), ExactError> {
+        let k = self.k;
+        let m = self.core.len();
+        let position = |c: usize| c < k;
+        // Scale positions by ω (elastic) so that the matrix has the size of the frequencies.
+        let scale: Vec<f64> = self
+            .core
+            .iter()
+            .map(|&c| {
+                if position(c) && basis.omega2[c] > 0.0 {
+                    basis.omega2[c].sqrt()
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let slot = |c: usize| self.core.iter().position(|&x| x == c);
+        let mut a = DMatrix::<f64>::zeros(m, m);
+        let mut g = DVector::<f64>::zeros(m);
+        for (row, &c) in self.core.iter().enumerate() {
+            if position(c) {
+                let col = slot(k + c).ok_or_else(|| {
+                    ExactError::Decomposition("a position without its rate in the core".into())
+                })?;
+                a[(row, col)] = scale[row] / scale[col];
+            } else {
+                let i = c - k;
+                for j in 0..k {
+                    let kij = self.stiffness[i * k + j];
+                    if kij != 0.0 {
+                        match slot(j) {
+                            Some(col) => a[(row, col)] -= kij / scale[col],
+                            None => {
+                                return Err(ExactError::Decomposition(
+                                    "stiffness on a cyclic coordinate".into(),
+                                ));
+                            }
+                        }
+                    }
+                    let cij = self.damping[i * k + j];
+                    if cij != 0.0 {
+                        match slot(k + j) {
+                            Some(col) => a[(row, col)] -= cij,
+                            None => {
+                                return Err(ExactError::Decomposition(
+                                    "damping on a polynomial rate".into(),
+                                ));
+                            }
+                        }
+                    }
+                }
+                g[row] = self.force[i];
+            }
+        }
+        // Particular solution z_p = −A⁻¹g (A is nonsingular on the core).
+        let zp = a
+            .clone()
+            .lu()
+            .solve(&(-&g))
+            .ok_or_else(|| ExactError::Decomposition("singular core matrix".into()))?;
+        self.particular = (0..m).map(|r| zp[r] / scale[r]).collect();
+        let (mut values, mut vectors) = eigen(&a)?;
+        // Eigenvalues much smaller than ‖A‖ (the joint's slow viscous decay, the lowest
+        // modes) carry the Schur form's absolute error ε‖A‖ as a large relative one: two
+        // Newton steps on (A − λI)v = 0, vᴴδv = 0 make them accurate to their own size.
+        let big = a.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        for e in 0..m {
+            if values[e].im >= 0.0 && values[e].norm() < 1e-2 * big {
+                let (l, v) = refine(&a, values[e], vectors.column(e).into_owned());
+                values[e] = l;
+                vectors.set_column(e, &v);
+            }
+        }
+        // Representatives and the columns of V.
+        let norm_a = a.iter().fold(0.0f64, |s, x| s.max(x.abs())).max(1.0);
+        let tol = 1e-9 * norm_a;
+        let mut columns = Vec::with_capacity(m);
+        let mut v = DMatrix::<C64>::zeros(m, m);
+        let mut used = vec![false; m];
+        let mut order: Vec<usize> = (0..m).collect();
+        order.sort_by(|&p, &q| values[q].im.total_cmp(&values[p].im));
+        let mut col = 0;
+        for &e in &order {
+            if used[e] {
+                continue;
+            }
+            used[e] = true;
+            let lambda = values[e];
+            let vec_e: Vec<C64> = (0..m).map(|r| vectors[(r, e)]).collect();
+            if lambda.im > tol {
+                // Mark the partner (closest to the conjugate) as used.
+                let partner = (0..m)
+                    .filter(|&p| !used[p])
+                    .min_by(|&p, &q| {
+                        (values[p] - lambda.conj())
+                            .norm()
+                            .total_cmp(&(values[q] - lambda.conj()).norm())
+                    })
+                    .ok_or_else(|| ExactError::Decomposition("unpaired eigenvalue".into()))?;
+                if (values[partner] - lambda.conj()).norm() > 1e-6 * lambda.norm().max(1.0) {
+                    return Err(ExactError::Decomposition(format!(
+                        "eigenvalue {lambda} has no conjugate partner"
+                    )));
+                }
+                used[partner] = true;
+                let term = self.push_term(lambda, 2.0, &vec_e, &scale, k);
+                for r in 0..m {
+                    v[(r, col)] = vec_e[r];
+                    v[(r, col + 1)] = vec_e[r].conj();
+                }
+                columns.push((term, false));
+                columns.push((term, true));
+                col += 2;
+            } else if lambda.im >= -tol {
+                // Real eigenvalue: a real eigenvector (rotate the phase of the largest entry).
+                let big = vec_e
+                    .iter()
+                    .copied()
+                    .max_by(|p, q| p.norm().total_cmp(&q.norm()))
+                    .unwrap_or(C64::new(1.0, 0.0));
+                let phase = big.conj() / big.norm();
+                let real: Vec<C64> = vec_e
+                    .iter()
+                    .map(|x| C64::new((x * phase).re, 0.0))
+                    .collect();
+                let term = self.push_term(C64::new(lambda.re, 0.0), 1.0, &real, &scale, k);
+                for r in 0..m {
+                    v[(r, col)] = real[r];
+                }
+                columns.push((term, false));
+                col += 1;
+            } else {
+                return Err(ExactError::Decomposition(format!(
+                    "eigenvalue {lambda} without its conjugate"
+                )));
+            }
+        }
+        let lu = v.lu();
+        self.amplitudes = Amplitudes::Dense { lu, columns, scale };
+        Ok(())
+    }
+
+    /// Adds a term from a core eigenvector (scaled core units) and returns its index.
+    fn push_term(
+        &mut self,
+        lambda: C64,
+        weight: f64,
+        vec: &[C64],
+        scale: &[f64],
+        k: usize,
+    ) -> usize {
+        let mut w: Vec<(usize, C64)> = self
+            .core
+            .iter()
+            .zip(vec)
+            .zip(scale)
+            .map(|((&c, &x), &s)| (c, x / s))
+            .collect();
+        if self.cyclic && !self.polynomial_rate {
+            // η_0 = ∫η̇_0: the term's η_0 entry is its η̇_0 entry / λ.
+            if let Some(&(_, rate)) = w.iter().find(|(c, _)| *c == k) {
+                w.push((0, rate / lambda));
+            }
+        }
+        self.terms.push(Term { lambda, weight, w });
+        self.terms.len() - 1
+    }
+
+    /// The phase constants for the initial modal state z0 = (η(0), η̇(0)): the polynomial
+    /// p(τ) = p0 + p1 τ + p2 τ² and the coefficients coef_j = weight_j β_j.
+    pub fn phase(&self, z0: &[f64]) -> Result<(Vec<[f64; 3]>, Vec<C64>), ExactError> {
+        let k = self.k;
+        let mut poly = vec![[0.0; 3]; 2 * k];
+        for (&c, &p) in self.core.iter().zip(&self.particular) {
+            poly[c][0] = p;
+        }
+        let mut coef = vec![C64::new(0.0, 0.0); self.terms.len()];
+        match &self.amplitudes {
+            Amplitudes::Oscillators(osc) => {
+                for o in osc {
+                    let i = o.coordinate;
+                    let x0 = z0[i] - poly[i][0];
+                    let v0 = z0[k + i];
+                    if o.overdamped {
+                        let l1 = self.terms[o.term].lambda.re;
+                        let l2 = self.terms[o.term + 1].lambda.re;
+                        let d = l1 - l2;
+                        coef[o.term] = C64::new((v0 - l2 * x0) / d, 0.0);
+                        coef[o.term + 1] = C64::new((l1 * x0 - v0) / d, 0.0);
+                    } else {
+                        let wd = self.terms[o.term].lambda.im;
+                        coef[o.term] = C64::new(x0, -(v0 + o.sigma * x0) / wd);
+                    }
+                }
+            }
+            Amplitudes::Dense { lu, columns, scale } => {
+                let rhs = DVector::<C64>::from_iterator(
+                    self.core.len(),
+                    self.core
+                        .iter()
+                        .zip(&self.particular)
+                        .zip(scale)
+                        .map(|((&c, &p), &s)| C64::new((z0[c] - p) * s, 0.0)),
+                );
+                let beta = lu.solve(&rhs).ok_or_else(|| {
+                    ExactError::Decomposition("singular eigenvector matrix".into())
+                })?;
+                for (col, &(term, conj)) in columns.iter().enumerate() {
+                    if !conj {
+                        coef[term] = beta[col] * self.terms[term].weight;
+                    }
+                }
+            }
+        }
+        // Polynomial coordinates.
+        if self.polynomial_rate {
+            let f0 = self.force[0];
+            poly[k] = [z0[k], f0, 0.0];
+            poly[0] = [z0[0], z0[k], 0.5 * f0];
+        } else if self.cyclic {
+            // η_0(τ) = η_0(0) + ∫η̇_0: constant rate part from the particular solution,
+            // and the offset that makes z(0) = z0.
+            let offset: f64 = self
+                .terms
+                .iter()
+                .zip(&coef)
+                .filter_map(|(t, c)| t.w.iter().find(|(i, _)| *i == 0).map(|(_, w)| (c * w).re))
+                .sum();
+            let rate = poly[k][0];
+            poly[0] = [z0[0] - offset, rate, 0.0];
+        }
+        Ok((poly, coef))
+    }
+}
+
+/// Eigenvalues and right eigenvectors of a real matrix: complex Schur form (nalgebra), then
+/// back-substitution on the triangular factor (as LAPACK's `ztrevc`), each vector normalized.
+/// The residuals ‖A v − λ v‖ are checked against ‖A‖.
+fn eigen(a: &DMatrix<f64>) -> Result<(Vec<C64>, DMatrix<C64>), ExactError> {
+    let m = a.nrows();
+    let ac = a.map(|x| C64::new(x, 0.0));
+    let schur = nalgebra::linalg::Schur::try_new(ac.clone(), f64::EPSILON, 100 * m.max(10))
+        .ok_or_else(|| ExactError::Decomposition("the Schur iteration did not converge".into()))?;
+    let (q, t) = schur.unpack();
+    let norm = t
+        .iter()
+        .fold(0.0f64, |s, x| s.max(x.norm()))
+        .max(f64::MIN_POSITIVE);
+    let small = f64::EPSILON * norm;
+    let mut x = DMatrix::<C64>::zeros(m, m);
+    let values: Vec<C64> = (0..m).map(|i| t[(i, i)]).collect();
+    for kk in 0..m {
+        let lambda = values[kk];
+        x[(kk, kk)] = C64::new(1.0, 0.0);
+        for i in (0..kk).rev() {
+            let mut s = C64::new(0.0, 0.0);
+            for j in i + 1..=kk {
+                s += t[(i, j)] * x[(j, kk)];
+            }
+            let mut d = t[(i, i)] - lambda;
+            if d.norm() < small {
+                d = C64::new(small, 0.0);
+            }
+            x[(i, kk)] = -s / d;
+        }
+    }
+    let mut v = q * x;
+    for mut col in v.column_iter_mut() {
+        let nrm = col.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        col /= C64::new(nrm, 0.0);
+    }
+    // Residual check.
+    let av = &ac * &v;
+    let anorm = a.iter().fold(0.0f64, |s, x| s.max(x.abs())) * m as f64;
+    for kk in 0..m {
+        let r = (0..m)
+            .map(|i| (av[(i, kk)] - values[kk] * v[(i, kk)]).norm_sqr())
+            .sum::<f64>()
+            .sqrt();
+        if !(r <= 1e-8 * anorm.max(1.0)) {
+            return Err(ExactError::Decomposition(format!(
+                "eigenvector {kk} of λ = {} has residual {r:e}",
+                values[kk]
+            )));
+        }
+    }
+    Ok((values, v))
+}
+
+/// Newton's method on the eigenpair (λ, v) of the real matrix `a`: the bordered system
+/// [A − λI, −v; vᴴ, 0][δv; δλ] = [−(Av − λv); 0], two steps.
+fn refine(a: &DMatrix<f64>, lambda: C64, v: DVector<C64>) -> (C64, DVector<C64>) {
+    let m = a.nrows();
+    let ac = a.map(|x| C64::new(x, 0.0));
+    let (mut lambda, mut v) = (lambda, v);
+    for _ in 0..2 {
+        let r = &ac * &v - &v * lambda;
+        let mut b = DMatrix::<C64>::zeros(m + 1, m + 1);
+        b.view_mut((0, 0), (m, m)).copy_from(&ac);
+        for i in 0..m {
+            b[(i, i)] -= lambda;
+            b[(i, m)] = -v[i];
+            b[(m, i)] = v[i].conj();
+        }
+        let mut rhs = DVector::<C64>::zeros(m + 1);
+        for i in 0..m {
+            rhs[i] = -r[i];
+        }
+        let Some(d) = b.lu().solve(&rhs) else {
+            break;
+        };
+        for i in 0..m {
+            v[i] += d[i];
+        }
+        lambda += d[m];
+        if lambda.im.abs() <= 1e-300 {
+            lambda.im = 0.0;
+        }
+    }
+    let nrm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    (lambda, v / C64::new(nrm, 0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eigen_of_a_damped_oscillator_pair() {
+        // Two coupled damped oscillators in first-order form.
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 0.0, 1.0, 0.0, //
+                0.0, 0.0, 0.0, 1.0, //
+                -4.0, 1.0, -0.1, 0.05, //
+                1.0, -9.0, 0.05, -0.3,
+            ],
+        );
+        let (values, vectors) = eigen(&a).unwrap();
+        for kk in 0..4 {
+            let v = vectors.column(kk).into_owned();
+            let av = a.map(|x| C64::new(x, 0.0)) * &v;
+            let r = (av - v * values[kk]).norm();
+            assert!(r < 1e-13, "{r}");
+        }
+        let trace: f64 = values.iter().map(|l| l.re).sum();
+        assert!((trace - -0.4).abs() < 1e-13);
+    }
+}
