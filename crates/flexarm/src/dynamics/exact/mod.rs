@@ -865,6 +865,7 @@ mod tests {
             }
             let e: Vec<C64> = lambda.iter().map(|l| (l * tau).exp()).collect();
             let closed = dissipated(&d, tau, &e, &lambda);
+            eprintln!("classical {}: rel {:e}", sol.classical, (closed - quad) / quad);
             assert!(
                 (closed - quad).abs() < 1e-10 * quad.abs(),
                 "classical {}: closed {closed:e} vs quadrature {quad:e}",

@@ -39,6 +39,28 @@ fn modal_beam(eq: &ArmEquations) -> ModalBeam {
     }
 }
 
+/// φᵀKφ / φᵀMφ with the physical f64 matrices of the equations of motion, Kφ by a
+/// compensated product: the frequency of *these* matrices (which is what the equations
+/// integrate) to about one rounding, where the modal analysis' refined value belongs to
+/// the exactly scaled matrices and differs by the rounding of the entries (a few 1e-12
+/// relative in ω₁² at 20 elements, which grows into 2e-12 m of tip error over 10 s).
+/// `relative` is the shape in the paper's coordinates (its elastic part is d), `phi` the
+/// shape in the coordinates of `mass`.
+fn rayleigh_quotient(
+    eq: &ArmEquations,
+    relative: &[f64],
+    phi: &[f64],
+    mass: &crate::beam::SymBand,
+) -> f64 {
+    let mut d = relative.to_vec();
+    d[0] = 0.0;
+    let zero = vec![0.0; d.len()];
+    let mut minus_kd = vec![0.0; d.len()];
+    eq.stiffness().residual_compensated(&d, &zero, &mut minus_kd);
+    let num: f64 = -d.iter().zip(&minus_kd).map(|(a, b)| a * b).sum::<f64>();
+    num / mass.bilinear(phi, phi)
+}
+
 /// M_w u for a vector with entry 0 ignored: link mass + tip mass on the elastic entries.
 fn elastic_mass_times(eq: &ArmEquations, u: &[f64]) -> Vec<f64> {
     let mut d = u.to_vec();
@@ -64,9 +86,22 @@ impl Basis {
         let j0 = m0.bilinear(&r, &r);
         let mut shapes: Vec<Vec<f64>> = vec![r.iter().map(|x| x / j0.sqrt()).collect()];
         let mut omega2 = vec![0.0];
+        // The flexible modes are M₀-orthogonal to r only to the eigen-solver's round-off
+        // (1e-14 at 20 elements); any rigid part left in them is propagated as an
+        // oscillation instead of the hub's uniform turning, an error growing linearly in
+        // time. So remove it exactly (one Gram–Schmidt step) and renormalize.
+        let mut mr = vec![0.0; n];
+        m0.mul_vec(&r, &mut mr);
         for i in 0..modes.len() {
-            shapes.push(modes.shape(i).to_vec());
-            omega2.push(modes.eigenvalues()[i]);
+            let mut phi = modes.shape(i).to_vec();
+            let c = phi.iter().zip(&mr).map(|(a, b)| a * b).sum::<f64>() / j0;
+            for (p, ri) in phi.iter_mut().zip(&r) {
+                *p -= c * ri;
+            }
+            let norm = m0.bilinear(&phi, &phi).sqrt();
+            phi.iter_mut().for_each(|p| *p /= norm);
+            omega2.push(rayleigh_quotient(eq, &mesh.absolute_to_relative(&phi), &phi, m0));
+            shapes.push(phi);
         }
         Ok(Self::assemble(eq, &shapes, omega2, true))
     }
@@ -247,6 +282,7 @@ pub(crate) struct ModeSolution {
     /// Modal stiffness K̃ (k × k) including the hub's k_p.
     pub stiffness: Vec<f64>,
     /// Whether C̃ and K̃ are diagonal (classical modes).
+    #[cfg_attr(not(test), allow(dead_code))]
     pub classical: bool,
 }
 
@@ -682,7 +718,7 @@ fn eigen(a: &DMatrix<f64>) -> Result<(Vec<C64>, DMatrix<C64>), ExactError> {
             .map(|i| (av[(i, kk)] - values[kk] * v[(i, kk)]).norm_sqr())
             .sum::<f64>()
             .sqrt();
-        if !(r <= 1e-8 * anorm.max(1.0)) {
+        if r.is_nan() || r > 1e-8 * anorm.max(1.0) {
             return Err(ExactError::Decomposition(format!(
                 "eigenvector {kk} of λ = {} has residual {r:e}",
                 values[kk]
