@@ -185,7 +185,8 @@ impl Signal {
             g += se.re;
             gp += (se * l).re;
             let growth = if l.re > 0.0 { (l.re * h).exp() } else { 1.0 };
-            l2 += se.norm() * l.norm_sqr() * growth;
+            // |re| + |im| ≥ |se|: a bound without hypot.
+            l2 += (se.re.abs() + se.im.abs()) * l.norm_sqr() * growth;
         }
         (g, gp, l2)
     }
@@ -802,7 +803,10 @@ mod tests {
 
     /// z(τ) of a phase, evaluated directly.
     fn z_at(sol: &ModeSolution, poly: &[[f64; 3]], coef: &[C64], tau: f64) -> Vec<f64> {
-        let mut z: Vec<f64> = poly.iter().map(|p| p[0] + tau * (p[1] + tau * p[2])).collect();
+        let mut z: Vec<f64> = poly
+            .iter()
+            .map(|p| p[0] + tau * (p[1] + tau * p[2]))
+            .collect();
         for (t, c) in sol.terms.iter().zip(coef) {
             let e = (t.lambda * tau).exp();
             for &(i, w) in &t.w {
@@ -830,7 +834,9 @@ mod tests {
             ModeSolution::locked(&Basis::locked(&eq).unwrap(), 0.2, 2e-5).unwrap(),
         ] {
             let k = sol.k;
-            let z0: Vec<f64> = (0..2 * k).map(|i| 0.01 * ((i as f64) * 0.77).sin()).collect();
+            let z0: Vec<f64> = (0..2 * k)
+                .map(|i| 0.01 * ((i as f64) * 0.77).sin())
+                .collect();
             let (poly, coef) = sol.phase(&z0).unwrap();
             let z = z_at(&sol, &poly, &coef, 0.0);
             for i in 0..2 * k {
@@ -850,8 +856,20 @@ mod tests {
             };
             // Composite Gauss–Legendre (5 points) on a fine grid.
             let (xg, wg) = (
-                [0.0, -0.538469310105683, 0.538469310105683, -0.906179845938664, 0.906179845938664],
-                [0.568888888888889, 0.478628670499366, 0.478628670499366, 0.236926885056189, 0.236926885056189],
+                [
+                    0.0,
+                    -0.538469310105683,
+                    0.538469310105683,
+                    -0.906179845938664,
+                    0.906179845938664,
+                ],
+                [
+                    0.568888888888889,
+                    0.478628670499366,
+                    0.478628670499366,
+                    0.236926885056189,
+                    0.236926885056189,
+                ],
             );
             let tau = 0.01;
             let cells = 20000;
@@ -865,7 +883,11 @@ mod tests {
             }
             let e: Vec<C64> = lambda.iter().map(|l| (l * tau).exp()).collect();
             let closed = dissipated(&d, tau, &e, &lambda);
-            eprintln!("classical {}: rel {:e}", sol.classical, (closed - quad) / quad);
+            eprintln!(
+                "classical {}: rel {:e}",
+                sol.classical,
+                (closed - quad) / quad
+            );
             assert!(
                 (closed - quad).abs() < 1e-10 * quad.abs(),
                 "classical {}: closed {closed:e} vs quadrature {quad:e}",
@@ -895,7 +917,8 @@ mod tests {
                 basis.expand(&f, &mut r);
                 let w = eq.mesh().relative_to_absolute(&r);
                 let m = eq.base_mass().bilinear(&u, &w) - if i == j { 1.0 } else { 0.0 };
-                let kk = eq.stiffness().bilinear(&u, &w) - if i == j { basis.omega2[i] } else { 0.0 };
+                let kk =
+                    eq.stiffness().bilinear(&u, &w) - if i == j { basis.omega2[i] } else { 0.0 };
                 let scale = (basis.omega2[i].max(1.0) * basis.omega2[j].max(1.0)).sqrt();
                 worst_m = worst_m.max(m.abs());
                 worst_k = worst_k.max(kk.abs() / scale);
@@ -903,7 +926,10 @@ mod tests {
         }
         // K in absolute coordinates: the rigid rotation's rᵀKr is the round-off of the
         // physical stiffness (the driver's strain energy uses relative coordinates).
-        assert!(worst_m < 1e-13 && worst_k < 1e-9, "M {worst_m:e}, K {worst_k:e}");
+        assert!(
+            worst_m < 1e-13 && worst_k < 1e-9,
+            "M {worst_m:e}, K {worst_k:e}"
+        );
     }
 
     #[test]
