@@ -60,6 +60,10 @@ enum Command {
         /// Number of finite elements (overrides discretization.elements).
         #[arg(long)]
         elements: Option<usize>,
+        /// Integrator: auto (exact where the scenario allows, else dop853), exact, dopri5
+        /// or dop853 (overrides simulation.integrator).
+        #[arg(long, value_name = "NAME", value_parser = commands::simulate::integrator_parser())]
+        integrator: Option<flexarm::dynamics::Integrator>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -89,8 +93,9 @@ fn run() -> anyhow::Result<()> {
             scenario,
             out,
             elements,
+            integrator,
             quiet,
-        } => commands::simulate::run(scenario.as_deref(), &out, elements, quiet),
+        } => commands::simulate::run(scenario.as_deref(), &out, elements, integrator, quiet),
         Command::Sweep(args) => commands::sweep::run(&args),
         Command::Report(args) => commands::report::run(&args),
     }

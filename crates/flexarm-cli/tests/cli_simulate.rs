@@ -356,3 +356,177 @@ fn bad_input_exits_2_and_writes_nothing() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The shipped Kane–Ryan–Banerjee spin-up scenario (a prescribed hub motion).
+fn kane_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/kane-spin-up.toml")
+}
+
+#[test]
+fn the_integrator_option_overrides_the_file_and_summary_json_records_the_method() {
+    let dir = scratch("integrator");
+    let path = scenario(
+        &dir,
+        "short",
+        &[
+            ("duration = 10.0 ", "duration = 0.2 "),
+            ("integrator = \"dop853\"", "integrator = \"dopri5\""),
+        ],
+    );
+    let kane = dir.join("kane.toml");
+    let text = std::fs::read_to_string(kane_path()).unwrap();
+    assert!(text.contains("duration = 20.0"));
+    std::fs::write(&kane, text.replacen("duration = 20.0", "duration = 0.2", 1)).unwrap();
+    let cases = [
+        (&path, None, "dopri5"),
+        (&path, Some("dop853"), "dop853"),
+        (&path, Some("dopri5"), "dopri5"),
+        (&path, Some("exact"), "exact"),
+        // auto: exact on the linear model with a free hub; on the spin-up (a prescribed
+        // hub, the stiffened model) the exact propagator cannot serve, DOP853 does.
+        (&path, Some("auto"), "exact"),
+        (&kane, Some("auto"), "dop853"),
+    ];
+    for (i, (file, option, used)) in cases.into_iter().enumerate() {
+        let out_dir = format!("out-{i}");
+        let mut args = vec!["simulate", file.to_str().unwrap(), "--out", &out_dir];
+        if let Some(name) = option {
+            args.extend(["--integrator", name]);
+        }
+        let out = flexarm_in(&dir, &args);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{args:?}: {stdout}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let s = read_summary(&dir.join(&out_dir));
+        let exact = used == "exact";
+        assert_eq!(s["integrator"], used, "{args:?}");
+        let tolerances = if exact {
+            "not used (exact propagation)"
+        } else {
+            "rtol, atol"
+        };
+        assert_eq!(s["tolerances"], tolerances, "{args:?}");
+        let count = |key: &str| s[key].as_u64().unwrap_or_else(|| panic!("{key} in {s}"));
+        assert_eq!(count("phases"), count("events") + 1, "{args:?}: {s}");
+        assert_eq!(count("accepted_steps") == 0, exact, "{args:?}: {s}");
+        assert!(s["failure"].is_null(), "{args:?}: {s}");
+        // The console names the method and the work it did.
+        let first = stdout.lines().next().unwrap();
+        assert!(first.contains(&format!(", {used}, ")), "{first}");
+        let solver = stdout
+            .lines()
+            .find(|l| l.trim_start().starts_with("solver"))
+            .unwrap_or_else(|| panic!("no solver line in:\n{stdout}"));
+        let work = if exact {
+            format!(
+                "exact propagation: {} phases, {} events, ",
+                count("phases"),
+                count("events")
+            )
+        } else {
+            format!(
+                "{} accepted steps, {} rejected, {} RHS evaluations, ",
+                count("accepted_steps"),
+                count("rejected_steps"),
+                count("rhs_evaluations")
+            )
+        };
+        let expected = format!("{work}{} stick/slip switches", count("stick_slip_switches"));
+        let printed = solver
+            .trim_start()
+            .trim_start_matches("solver")
+            .trim_start();
+        assert_eq!(printed, expected, "{solver}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn exact_where_it_cannot_serve_exits_2_naming_the_key_or_the_option() {
+    let dir = scratch("exact-refused");
+    let paper_exact = scenario(
+        &dir,
+        "paper-exact",
+        &[
+            ("integrator = \"dop853\"", "integrator = \"exact\""),
+            ("model = \"linear\"", "model = \"paper\""),
+        ],
+    );
+    let paper_model = scenario(
+        &dir,
+        "paper-model",
+        &[("model = \"linear\"", "model = \"paper\"")],
+    );
+    let kane = kane_path();
+    let kane_linear = dir.join("kane-linear.toml");
+    let text = std::fs::read_to_string(&kane).unwrap();
+    assert!(text.contains("model = \"stiffened\""));
+    std::fs::write(
+        &kane_linear,
+        text.replacen("model = \"stiffened\"", "model = \"linear\"", 1),
+    )
+    .unwrap();
+    let cases: [(Vec<&str>, &[&str]); 4] = [
+        // In the file: a scenario error, by file and key.
+        (
+            vec![paper_exact.to_str().unwrap()],
+            &[
+                &format!(
+                    "error: {}: simulation.integrator: = \"exact\": ",
+                    paper_exact.display()
+                ),
+                "model = \"paper\" has a configuration-dependent mass matrix",
+            ],
+        ),
+        // On the command line: by the option.
+        (
+            vec![kane.to_str().unwrap(), "--integrator", "exact"],
+            &[
+                "error: --integrator exact: ",
+                "kane-spin-up.toml: ",
+                // Its first obstacle: the spin-up runs the stiffened model.
+                "model = \"stiffened\" has a configuration-dependent mass matrix",
+            ],
+        ),
+        (
+            vec![kane_linear.to_str().unwrap(), "--integrator", "exact"],
+            &[
+                "error: --integrator exact: ",
+                "a prescribed hub motion ([hub] spin-up)",
+            ],
+        ),
+        (
+            vec![paper_model.to_str().unwrap(), "--integrator", "exact"],
+            &["error: --integrator exact: ", "model = \"paper\""],
+        ),
+    ];
+    for (args, needles) in cases {
+        let mut all = vec!["simulate", "--out", "never"];
+        all.extend(&args);
+        let out = flexarm_in(&dir, &all);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        for needle in needles {
+            assert!(
+                stderr.contains(needle),
+                "{args:?}: {needle} not in {stderr}"
+            );
+        }
+        assert!(out.stdout.is_empty(), "{args:?}");
+        assert!(!dir.join("never").exists(), "{args:?} created the output");
+    }
+    // A name that is not an integrator is a usage error (exit 2), listing the names.
+    let out = flexarm_in(&dir, &["simulate", "--out", "never", "--integrator", "rk4"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--integrator") && stderr.contains("auto, exact, dopri5, dop853"),
+        "{stderr}"
+    );
+    assert!(!dir.join("never").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

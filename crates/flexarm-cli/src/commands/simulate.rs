@@ -27,13 +27,19 @@
 //!
 //!   Numbers are printed in Rust's shortest round-trip form (plain, or with an
 //!   exponent outside [1e-4, 1e15)), so they read back bit for bit.
-//! * `summary.json`: the library's [`Summary`] (solver statistics, extremes, drifts and
-//!   balance errors, `failure`), plus `scenario`, `duration_s`, `sample_rate` and
-//!   `command_wall_time_s`. Written last: its presence means the run's files are complete.
+//! * `summary.json`: the library's [`Summary`] (the method used, `integrator`: "exact",
+//!   "dopri5" or "dop853", with `integrator = "auto"` resolved; what `tolerances` meant;
+//!   solver statistics, `phases` and `events`, extremes, drifts and balance errors,
+//!   `failure`), plus `scenario`, `duration_s`, `sample_rate` and `command_wall_time_s`.
+//!   Written last: its presence means the run's files are complete.
 //! * `tip-deflection`, `joint-angle`, `energy`, `friction` as PNG and SVG: the tip
 //!   deflection (mm) over the first second (the paper's Fig. 2), the joint angle (deg)
 //!   with the stuck intervals marked (Fig. 3), the energies (J) and the friction
 //!   torque (N m).
+//!
+//! `--integrator NAME` overrides the scenario's `simulation.integrator`; `exact` on a
+//! scenario the exact propagator cannot serve (`model = "paper"` or `"stiffened"`, a
+//! prescribed hub) is refused before anything is written, as a scenario file saying so is.
 //!
 //! When the integration stops early, everything computed up to there is still written,
 //! and the command returns an [`Incomplete`] error, which `main` maps to exit status 1.
@@ -43,7 +49,8 @@ use crate::format::num;
 use crate::output::write_atomic;
 use crate::plot::{Chart, Series, Style, write_png_and_svg};
 use anyhow::{Context, Result, anyhow, bail};
-use flexarm::dynamics::{Sample, SimulationRun, SimulationSettings, Summary, simulate};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use flexarm::dynamics::{Integrator, Sample, SimulationRun, SimulationSettings, Summary, simulate};
 use flexarm::friction::Friction;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
@@ -104,14 +111,48 @@ pub const COLUMNS: [&str; 17] = [
 /// The plots, by file stem.
 pub const PLOTS: [&str; 4] = ["tip-deflection", "joint-angle", "energy", "friction"];
 
+/// The values of `--integrator`, as in `simulation.integrator`.
+pub const INTEGRATORS: [Integrator; 4] = [
+    Integrator::Auto,
+    Integrator::Exact,
+    Integrator::Dopri5,
+    Integrator::Dop853,
+];
+
+/// The parser of `--integrator NAME`: one of the [`INTEGRATORS`] by its scenario-file name.
+pub fn integrator_parser() -> impl TypedValueParser<Value = Integrator> {
+    PossibleValuesParser::new(INTEGRATORS.map(Integrator::name)).map(|name| {
+        INTEGRATORS
+            .into_iter()
+            .find(|i| i.name() == name)
+            .expect("clap accepts only the possible values")
+    })
+}
+
 /// Runs the command.
-pub fn run(path: Option<&Path>, out: &Path, elements: Option<usize>, quiet: bool) -> Result<()> {
+pub fn run(
+    path: Option<&Path>,
+    out: &Path,
+    elements: Option<usize>,
+    integrator: Option<Integrator>,
+    quiet: bool,
+) -> Result<()> {
     let started = Instant::now();
     if let Some(n) = elements {
         check_elements(n)?;
     }
-    let scenario = load_scenario(path)?;
+    let mut scenario = load_scenario(path)?;
     let n = check_elements(elements.unwrap_or(scenario.elements))?;
+    if let Some(integrator) = integrator {
+        scenario.motion.settings.integrator = integrator;
+        if let Err(reason) = scenario.motion.propagation() {
+            bail!(
+                "--integrator {}: {}: {reason}",
+                integrator.name(),
+                scenario.source_name
+            );
+        }
+    }
     // Fail before the integration, not after it, when the output cannot go anywhere.
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create output directory {}", out.display()))?;
@@ -432,6 +473,22 @@ fn friction_chart(samples: &[Sample], span: &Span, friction: Option<Friction>) -
     chart
 }
 
+/// The work of the run: phases and events of the exact propagator, or the steps and
+/// right-hand-side evaluations of an explicit integrator.
+fn solver_line(s: &Summary) -> String {
+    if s.integrator == "exact" {
+        format!(
+            "exact propagation: {} phases, {} events, {} stick/slip switches",
+            s.phases, s.events, s.stick_slip_switches
+        )
+    } else {
+        format!(
+            "{} accepted steps, {} rejected, {} RHS evaluations, {} stick/slip switches",
+            s.accepted_steps, s.rejected_steps, s.rhs_evaluations, s.stick_slip_switches
+        )
+    }
+}
+
 fn print_summary(
     source: &str,
     s: &Summary,
@@ -474,13 +531,7 @@ fn print_summary(
                 None => "– (the joint is not stuck at the end)".into(),
             },
         ),
-        (
-            "solver",
-            format!(
-                "{} accepted steps, {} rejected, {} RHS evaluations, {} stick/slip switches",
-                s.accepted_steps, s.rejected_steps, s.rhs_evaluations, s.stick_slip_switches
-            ),
-        ),
+        ("solver", solver_line(s)),
         (
             "energy balance error",
             format!(
@@ -557,6 +608,53 @@ mod tests {
                 "{text}"
             );
             assert!(text.len() < 26, "{text}");
+        }
+    }
+
+    #[test]
+    fn the_solver_line_gives_the_work_of_the_method_used() {
+        let mut scenario = flexarm::scenario::Scenario::paper();
+        scenario.motion.settings.duration = 0.01;
+        scenario.motion.settings.integrator = Integrator::Dop853;
+        let mut s = simulate(&scenario.problem, 2, &scenario.motion, &mut |_| {})
+            .unwrap()
+            .summary;
+        assert_eq!(s.integrator, "dop853");
+        assert_eq!(
+            solver_line(&s),
+            format!(
+                "{} accepted steps, {} rejected, {} RHS evaluations, {} stick/slip switches",
+                s.accepted_steps, s.rejected_steps, s.rhs_evaluations, s.stick_slip_switches
+            )
+        );
+        (s.integrator, s.phases, s.events, s.stick_slip_switches) = ("exact", 7, 6, 5);
+        assert_eq!(
+            solver_line(&s),
+            "exact propagation: 7 phases, 6 events, 5 stick/slip switches"
+        );
+    }
+
+    #[test]
+    fn the_integrator_option_takes_the_scenario_names() {
+        let cmd = clap::Command::new("t").arg(
+            clap::Arg::new("integrator")
+                .long("integrator")
+                .value_parser(integrator_parser()),
+        );
+        for i in INTEGRATORS {
+            let m = cmd
+                .clone()
+                .try_get_matches_from(["t", "--integrator", i.name()])
+                .unwrap();
+            assert_eq!(m.get_one::<Integrator>("integrator"), Some(&i));
+        }
+        for bad in ["rk4", "Exact", ""] {
+            assert!(
+                cmd.clone()
+                    .try_get_matches_from(["t", "--integrator", bad])
+                    .is_err(),
+                "{bad}"
+            );
         }
     }
 

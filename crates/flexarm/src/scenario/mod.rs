@@ -33,8 +33,8 @@
 //! | `discretization.elements` | – | integer in [1, 10⁷] | 10 |
 //! | `simulation.duration` | s | > 0 | 10 |
 //! | `simulation.sample_rate` | 1/s | > 0 (≤ 10⁷ samples in all) | 500 |
-//! | `simulation.integrator` | – | "dopri5", "dop853" | "dop853" |
-//! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6] | 1e-8, 1e-10 |
+//! | `simulation.integrator` | – | "auto", "exact", "dopri5", "dop853"; "exact" needs `model = "linear"` and a free hub ([`FiniteMotion::exact_unsupported`]) | "auto": exact where the scenario allows it, else DOP853 |
+//! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6]; the explicit integrators' error control, ignored by exact | 1e-8, 1e-10 |
 //! | `simulation.model` | – | "linear", "paper", "stiffened" | "linear" |
 //! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "continuous" |
 //! | `simulation.max_step` | s | > 0 | the whole span |
@@ -225,6 +225,15 @@ impl Scenario {
                 .map(|s| read_control(&s))
                 .transpose()?,
         };
+        // Only `integrator = "exact"` on a scenario the exact propagator cannot serve
+        // fails to resolve ("auto" falls back to DOP853).
+        if let Err(reason) = motion.propagation() {
+            return Err(ScenarioError::new(
+                source_name,
+                "simulation.integrator".into(),
+                format!("= \"exact\": {reason}"),
+            ));
+        }
 
         Ok(Self {
             source_name: source_name.to_string(),
@@ -530,5 +539,50 @@ mod tests {
         assert_eq!(e.key, "discretization.elements");
         let e = error_of("[arm\nlength = 1");
         assert!(e.message.starts_with("invalid TOML (line 1)"), "{e}");
+    }
+
+    #[test]
+    fn exact_integration_is_refused_where_it_cannot_serve() {
+        let text = |integrator: &str, model: &str, hub: &str| {
+            with((
+                "integrator = \"dop853\"",
+                &format!("integrator = \"{integrator}\""),
+            ))
+            .replace("model = \"linear\"", &format!("model = \"{model}\""))
+                + hub
+        };
+        let spin_up = "\n[hub]\nmotion = \"spin_up\"\nspin_rate = 1.0\nspin_up_time = 2.0\n";
+        for (model, hub, needle) in [
+            (
+                "paper",
+                "",
+                "model = \"paper\" has a configuration-dependent",
+            ),
+            ("stiffened", "", "model = \"stiffened\""),
+            ("linear", spin_up, "a prescribed hub motion"),
+        ] {
+            let e = error_of(&text("exact", model, hub));
+            assert_eq!(e.key, "simulation.integrator", "{e}");
+            assert!(
+                e.to_string()
+                    .starts_with("x.toml: simulation.integrator: = \"exact\": "),
+                "{e}"
+            );
+            assert!(e.message.contains(needle), "{e}");
+            assert!(!e.to_string().contains('\n'), "{e}");
+        }
+        // Allowed: exact on the linear model with a free hub; auto and the explicit
+        // integrators on any model and hub.
+        let s = Scenario::from_toml_str(&text("exact", "linear", ""), "x.toml").unwrap();
+        assert_eq!(s.motion.settings.integrator, Integrator::Exact);
+        for name in ["auto", "dopri5", "dop853"] {
+            for (model, hub) in [("paper", ""), ("linear", spin_up)] {
+                let s = Scenario::from_toml_str(&text(name, model, hub), "x.toml").unwrap();
+                assert_eq!(s.motion.settings.integrator.name(), name);
+            }
+        }
+        // Without the key: auto.
+        let s = Scenario::from_toml_str(&with(("integrator = \"dop853\"", "")), "x.toml").unwrap();
+        assert_eq!(s.motion.settings.integrator, Integrator::Auto);
     }
 }

@@ -2,7 +2,7 @@
 //! independent pieces run in parallel on rayon's pool.
 
 use anyhow::{Context, Result, anyhow};
-use flexarm::dynamics::{FiniteMotion, Model, SimulationRun, simulate};
+use flexarm::dynamics::{FiniteMotion, Integrator, Model, SimulationRun, simulate};
 use flexarm::impulse::convergence::{ConvergenceStudy, study};
 use flexarm::impulse::{Detachment, ImpulseProblem, Outcome, solve_continuous, solve_fe};
 use flexarm::modes::{FeProblem, ModalBeam, Root, fe_modes, natural_frequencies};
@@ -167,6 +167,11 @@ fn jobs(s: &Scenario, kane: &Scenario, duration: f64) -> (Vec<Job>, usize, usize
     let with_model = |model: Model| {
         let mut m = motion;
         m.settings.model = model;
+        // The nonlinear models need an explicit integrator: where the scenario asks for
+        // "exact", they take what "auto" gives them (DOP853).
+        if m.propagation().is_err() {
+            m.settings.integrator = Integrator::Auto;
+        }
         m
     };
     let variants = vec![

@@ -5,9 +5,8 @@ use super::html::{esc, figure, section, table, text_table};
 use crate::format::num;
 use crate::plot::{Chart, Scale, Series, Style};
 use anyhow::Result;
-use flexarm::dynamics::{InitialState, Model, Sample};
+use flexarm::dynamics::{InitialState, Integrator, Model, Sample, Summary};
 use flexarm::impulse::Outcome;
-use flexarm::dynamics::Integrator;
 use flexarm::reference::{CONTINUOUS_TIP_RATE, ROUND_OFF_ROWS, agrees_in_printed_digits};
 use std::fmt::Write as _;
 
@@ -347,27 +346,41 @@ pub fn parameters(r: &Results) -> String {
         }
         None => row("Rayleigh damping", "none".into(), String::new()),
     }
-    let method = match settings.integrator {
-        Integrator::Auto => "auto: exact where the scenario allows, else DOP853",
-        Integrator::Exact => "exact propagation",
-        Integrator::Dopri5 => "DOPRI5, Dormand–Prince 5(4)",
-        Integrator::Dop853 => "DOP853, Dormand–Prince 8(5,3)",
+    // The method the runs used (`integrator = "auto"` resolved), from the default run.
+    let used = r.default_run().run.summary.integrator;
+    let auto = if settings.integrator == Integrator::Auto {
+        " (<code>integrator = \"auto\"</code>)"
+    } else {
+        ""
     };
-    row(
-        "integrator and tolerances",
-        format!(
-            "{method}, rtol = {}, atol = {}",
-            sci(settings.rtol, 2),
-            sci(settings.atol, 2)
+    let sampling = format!("{} samples/s", short(settings.sample_rate, 6));
+    let (value, note) = match used {
+        "exact" => (
+            format!(
+                "exact propagation{auto}: closed form between the located joint-mode \
+                 switches; rtol and atol are not used"
+            ),
+            format!("output at {sampling}"),
         ),
-        format!(
-            "largest step: {}; dense output at {} samples/s",
-            settings
-                .max_step
-                .map_or("unlimited".to_string(), |h| format!("{} s", short(h, 4))),
-            short(settings.sample_rate, 6)
+        explicit => (
+            format!(
+                "{}{auto}, rtol = {}, atol = {}",
+                match explicit {
+                    "dopri5" => "DOPRI5, Dormand–Prince 5(4)",
+                    _ => "DOP853, Dormand–Prince 8(5,3)",
+                },
+                sci(settings.rtol, 2),
+                sci(settings.atol, 2)
+            ),
+            format!(
+                "largest step: {}; dense output at {sampling}",
+                settings
+                    .max_step
+                    .map_or("unlimited".to_string(), |h| format!("{} s", short(h, 4))),
+            ),
         ),
-    );
+    };
+    row("integrator and tolerances", value, note);
     let model = match settings.model {
         Model::Linear => "linear: the constant mass matrix of the undeformed arm",
         Model::Paper => "paper: Eq. (15) as printed",
@@ -742,6 +755,16 @@ fn thinned(samples: &[Sample], sample_rate: f64, target: f64) -> Vec<&Sample> {
     out
 }
 
+/// The "steps accepted (rejected)" cell: the explicit integrators' steps, or the phases
+/// of the exact propagator (which takes no steps).
+fn steps_cell(s: &Summary) -> String {
+    if s.integrator == "exact" {
+        format!("– (exact: {} phases)", s.phases)
+    } else {
+        format!("{} ({})", s.accepted_steps, s.rejected_steps)
+    }
+}
+
 fn settle(run: &Run) -> String {
     run.run
         .summary
@@ -855,8 +878,12 @@ pub fn finite_motion(r: &Results) -> Result<String> {
                     num(s.final_joint_angle.to_degrees(), 5),
                     num(s.final_joint_angle, 5)
                 ),
-                format!("{} ({})", s.accepted_steps, s.rejected_steps),
-                s.rhs_evaluations.to_string(),
+                steps_cell(s),
+                if s.integrator == "exact" {
+                    "–".to_string()
+                } else {
+                    s.rhs_evaluations.to_string()
+                },
                 num(run.wall, 3),
             ]
         })
@@ -1326,7 +1353,7 @@ pub fn model_choice(r: &Results) -> Result<String> {
                 esc(&run.label),
                 num(s.peak_tip_deflection, 4),
                 num(last, 4),
-                format!("{} ({})", s.accepted_steps, s.rejected_steps),
+                steps_cell(s),
                 num(run.wall, 3),
             ]
         })
