@@ -53,7 +53,14 @@ fn paper_experiment_matches_dop853() {
     assert!(dq < 1e-9, "{dq:e}");
     assert!(dw < 1e-10, "{dw:e}");
     // Observed 3.9e-12 (DOP853 at rtol 1e-12: 1.1e-13); momentum 3.7e-14.
-    assert!(e.energy_balance_error < 1e-11, "{:e}", e.energy_balance_error);
-    assert!(e.momentum_balance_error < 1e-12, "{:e}", e.momentum_balance_error);
+    assert!(
+        e.energy_balance_error < 1e-11,
+        "{:e}",
+        e.energy_balance_error
+    );
+    assert!(
+        e.momentum_balance_error < 1e-12,
+        "{:e}",
+        e.momentum_balance_error
+    );
 }
-

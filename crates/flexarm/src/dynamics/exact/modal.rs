@@ -56,7 +56,8 @@ fn rayleigh_quotient(
     d[0] = 0.0;
     let zero = vec![0.0; d.len()];
     let mut minus_kd = vec![0.0; d.len()];
-    eq.stiffness().residual_compensated(&d, &zero, &mut minus_kd);
+    eq.stiffness()
+        .residual_compensated(&d, &zero, &mut minus_kd);
     let num: f64 = -d.iter().zip(&minus_kd).map(|(a, b)| a * b).sum::<f64>();
     num / mass.bilinear(phi, phi)
 }
@@ -100,7 +101,12 @@ impl Basis {
             }
             let norm = m0.bilinear(&phi, &phi).sqrt();
             phi.iter_mut().for_each(|p| *p /= norm);
-            omega2.push(rayleigh_quotient(eq, &mesh.absolute_to_relative(&phi), &phi, m0));
+            omega2.push(rayleigh_quotient(
+                eq,
+                &mesh.absolute_to_relative(&phi),
+                &phi,
+                m0,
+            ));
             shapes.push(phi);
         }
         Ok(Self::assemble(eq, &shapes, omega2, true))
