@@ -4,12 +4,16 @@
 //!   2N + 1 coordinates), for N = 10 … 1000: O(N);
 //! * `paper_experiment_10s` — the default scenario (10 elements, 10 s, DOP853, friction
 //!   and damping on), the run `flexarm simulate` does;
-//! * `paper_experiment_10s_dopri5` — the same with DOPRI5.
+//! * `paper_experiment_10s_dopri5` — the same with DOPRI5;
+//! * `paper_experiment_10s_exact` — the same with the exact propagator (the baseline of
+//!   the ratio is `paper_experiment_10s`, run in the same invocation);
+//! * `free_undamped_10s/{exact,dop853}` — the frictionless, undamped run (no control) with
+//!   the exact propagator and with DOP853 at rtol 1e-10, atol 1e-12.
 //!
 //! Run: `cargo bench -p flexarm --bench finite_motion`.
 
 use divan::Bencher;
-use flexarm::dynamics::{ArmEquations, Damping, Hub, Model, simulate};
+use flexarm::dynamics::{ArmEquations, Damping, Hub, Integrator, Model, simulate};
 use flexarm::model::Arm;
 use flexarm::scenario::Scenario;
 
@@ -54,6 +58,38 @@ fn paper_experiment_10s(b: Bencher) {
 fn paper_experiment_10s_dopri5(b: Bencher) {
     let mut s = Scenario::paper();
     s.motion.settings.integrator = flexarm::dynamics::Integrator::Dopri5;
+    b.bench(|| {
+        simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
+            .unwrap()
+            .summary
+            .final_joint_angle
+    });
+}
+
+#[divan::bench(sample_count = 20)]
+fn paper_experiment_10s_exact(b: Bencher) {
+    let mut s = Scenario::paper();
+    s.motion.settings.integrator = Integrator::Exact;
+    b.bench(|| {
+        simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
+            .unwrap()
+            .summary
+            .final_joint_angle
+    });
+}
+
+#[divan::bench(args = ["exact", "dop853"], sample_count = 3)]
+fn free_undamped_10s(b: Bencher, integrator: &str) {
+    let mut s = Scenario::paper();
+    s.motion.friction = None;
+    s.motion.damping = None;
+    s.motion.control = None;
+    s.motion.settings.rtol = 1e-10;
+    s.motion.settings.atol = 1e-12;
+    s.motion.settings.integrator = match integrator {
+        "exact" => Integrator::Exact,
+        _ => Integrator::Dop853,
+    };
     b.bench(|| {
         simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
             .unwrap()

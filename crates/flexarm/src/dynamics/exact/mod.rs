@@ -174,21 +174,69 @@ impl Signal {
         a + tau * (b + tau * c) + self.s.iter().zip(e).map(|(s, e)| (s * e).re).sum::<f64>()
     }
 
-    /// (g, g', bound on |g''| over [τ, τ + h]).
-    fn value_slope_bound(&self, tau: f64, e: &[C64], lambda: &[C64], h: f64) -> (f64, f64, f64) {
+    /// (g, g').
+    fn value_slope(&self, tau: f64, e: &[C64], lambda: &[C64]) -> (f64, f64) {
         let [a, b, c] = self.poly;
         let mut g = a + tau * (b + tau * c);
         let mut gp = b + 2.0 * c * tau;
-        let mut l2 = 2.0 * c.abs();
         for ((s, e), l) in self.s.iter().zip(e).zip(lambda) {
             let se = s * e;
             g += se.re;
             gp += (se * l).re;
-            let growth = if l.re > 0.0 { (l.re * h).exp() } else { 1.0 };
-            // |re| + |im| ≥ |se|: a bound without hypot.
-            l2 += (se.re.abs() + se.im.abs()) * l.norm_sqr() * growth;
         }
-        (g, gp, l2)
+        (g, gp)
+    }
+
+    /// A step h over which g cannot change sign, from τ with value g, departure sign
+    /// `sigma` and E = e^{λτ}, at most `span` ahead. The terms are split at every place of
+    /// `order` (ascending |λ|) into slow ones S and fast ones F; with B = Σ_F |s_j E_j| and
+    /// L₂ = 2|p₂| + Σ_S |s_j E_j||λ_j|² (|E_j| does not grow for Re λ ≤ 0; a growth factor
+    /// is applied otherwise), σg ≥ |g| − 2B + σg_S'h − L₂h²/2 on the step, so each split
+    /// gives a valid step; the longest is taken. (Without the split one fast term of tiny
+    /// amplitude would set L₂.)
+    #[allow(clippy::too_many_arguments)]
+    fn safe_step(
+        &self,
+        tau: f64,
+        g: f64,
+        sigma: f64,
+        e: &[C64],
+        lambda: &[C64],
+        order: &[usize],
+        span: f64,
+    ) -> f64 {
+        let [_, b, c] = self.poly;
+        let amplitude = |j: usize| {
+            let l = lambda[j];
+            let growth = if l.re > 0.0 { (l.re * span).exp() } else { 1.0 };
+            let se = self.s[j] * e[j];
+            (se.re.abs() + se.im.abs()) * growth
+        };
+        let mut fast: f64 = order.iter().map(|&j| amplitude(j)).sum();
+        let mut slope = b + 2.0 * c * tau;
+        let mut l2 = 2.0 * c.abs();
+        let mut best = 0.0f64;
+        // cut = 0: every term fast; cut = len: every term slow (the plain bound).
+        for cut in 0..=order.len() {
+            if cut > 0 {
+                let j = order[cut - 1];
+                let a = amplitude(j);
+                slope += (self.s[j] * e[j] * lambda[j]).re;
+                l2 += a * lambda[j].norm_sqr();
+                fast -= a;
+            }
+            let fast = if cut == order.len() {
+                0.0
+            } else {
+                fast.max(0.0)
+            };
+            let margin = g.abs() - 2.0 * fast;
+            if margin < 0.0 || (margin == 0.0 && fast > 0.0) {
+                continue;
+            }
+            best = best.max(safe_step(margin, sigma * slope, l2));
+        }
+        best
     }
 
     /// ∫₀^τ g.
@@ -213,6 +261,22 @@ fn phi(s: C64, tau: f64) -> C64 {
     em1 / s
 }
 
+/// φ(s, τ) given e^{sτ}: (e^{sτ} − 1)/s where that does not cancel, else [`phi`]
+/// (with its real form for real s).
+fn phi_given(s: C64, tau: f64, est: C64) -> C64 {
+    if (s.re.abs() + s.im.abs()) * tau >= 0.5 {
+        (est - C64::new(1.0, 0.0)) / s
+    } else if s.im == 0.0 {
+        if s.re == 0.0 {
+            C64::new(tau, 0.0)
+        } else {
+            C64::new((s.re * tau).exp_m1() / s.re, 0.0)
+        }
+    } else {
+        phi(s, tau)
+    }
+}
+
 /// The dissipation ∫₀^τ η̇ᵀC̃η̇ of one phase in closed form.
 #[derive(Debug, Clone)]
 struct Dissipation {
@@ -221,8 +285,12 @@ struct Dissipation {
     cross: Vec<C64>,
     /// (i, j, R, R') with R = ½c_i c_j Γ_ij/(λ_i + λ_j), R' likewise for λ_i + λ̄_j.
     products: Vec<(usize, usize, C64, C64)>,
-    /// (i, j, ½ c_i c̄_j Γ'_ij, s) for the pairs evaluated through φ directly.
-    direct: Vec<(usize, usize, C64, C64)>,
+    /// The same as dense T × T matrices (row-major) when most pairs are coupled
+    /// (non-classical modes): Σ_i E_i (R E + R' Ē)_i.
+    dense: Option<(Vec<C64>, Vec<C64>)>,
+    /// (i, j, a, s, conjugate) for the pairs evaluated through φ(s, τ) directly, with
+    /// e^{sτ} = E_i E_j, or E_i Ē_j when `conjugate`.
+    direct: Vec<(usize, usize, C64, C64, bool)>,
     constant: f64,
 }
 
@@ -247,6 +315,8 @@ struct Phase {
     /// Event signals: (driver's event index, signal, constant subtracted, accepted direction).
     events: Vec<(usize, Signal, Direction)>,
     quiet: f64,
+    /// Term indices by ascending |λ| (for the event bound's slow/fast split).
+    order: Vec<usize>,
 }
 
 /// The exact propagator ([module docs](self)).
@@ -264,8 +334,11 @@ pub(crate) struct ExactPropagator {
     finished: bool,
     pending_restart: bool,
     stats: Stats,
-    // scratch
+    // scratch: E at the current time, at the next stop, and for the event search
     e: Vec<C64>,
+    e_next: Vec<C64>,
+    e_march: Vec<C64>,
+    e_tmp: Vec<C64>,
     z: Vec<f64>,
 }
 
@@ -296,6 +369,9 @@ impl ExactPropagator {
             pending_restart: false,
             stats: Stats::default(),
             e: Vec::new(),
+            e_next: Vec::new(),
+            e_march: Vec::new(),
+            e_tmp: Vec::new(),
             z: Vec::new(),
         };
         p.start(sys)?;
@@ -411,7 +487,13 @@ impl ExactPropagator {
         }
         let dissipation = dissipation(&sol, &poly, &coef, k);
         let w = 4.0 * f64::EPSILON * self.t.abs().max(1.0) + EVENT_TOL;
-        self.e = vec![C64::new(0.0, 0.0); sol.terms.len()];
+        // E at τ = 0.
+        self.e = vec![C64::new(1.0, 0.0); sol.terms.len()];
+        self.e_next = self.e.clone();
+        self.e_march = self.e.clone();
+        self.e_tmp = self.e.clone();
+        let mut order: Vec<usize> = (0..lambda.len()).collect();
+        order.sort_by(|&i, &j| lambda[i].norm().total_cmp(&lambda[j].norm()));
         self.z = vec![0.0; 2 * k];
         self.phase = Some(Phase {
             t0: self.t,
@@ -425,6 +507,7 @@ impl ExactPropagator {
             dissipation,
             events,
             quiet: 10.0 * w,
+            order,
             sol,
             basis,
             poly,
@@ -432,15 +515,6 @@ impl ExactPropagator {
             lambda,
         });
         Ok(())
-    }
-
-    fn exps(&mut self, tau: f64) {
-        let phase = self.phase.as_ref().expect("phase");
-        for (e, l) in self.e.iter_mut().zip(&phase.lambda) {
-            let m = (l.re * tau).exp();
-            let (s, c) = (l.im * tau).sin_cos();
-            *e = C64::new(m * c, m * s);
-        }
     }
 
     /// The state y = (q, v, W, A) at phase time τ into `out` (uses `self.e` for τ).
@@ -459,6 +533,7 @@ impl ExactPropagator {
                 self.z[i] += (ce * w).re;
             }
         }
+        self.z[0] += sol.integrated_rate(&phase.coef, &self.e, tau);
         phase.basis.expand(&self.z[..k], &mut out[..n]);
         phase.basis.expand(&self.z[k..], &mut out[n..2 * n]);
         let lambda = &phase.lambda;
@@ -494,19 +569,14 @@ impl ExactPropagator {
         tau_b: f64,
     ) -> Result<Option<(usize, f64, Direction)>, ExactError> {
         let phase = self.phase.as_ref().expect("phase");
+        // E at τ_b: the next sample's, reused by the caller when no event is found.
+        fill_exps(&phase.lambda, tau_b, &mut self.e_next);
         if phase.events.is_empty() {
             return Ok(None);
         }
-        let lambda = phase.lambda.clone();
+        let lambda = &phase.lambda;
         let mut best: Option<(usize, f64, Direction)> = None;
-        let mut e = self.e.clone();
-        let exps = |tau: f64, e: &mut [C64]| {
-            for (e, l) in e.iter_mut().zip(&lambda) {
-                let m = (l.re * tau).exp();
-                let (s, c) = (l.im * tau).sin_cos();
-                *e = C64::new(m * c, m * s);
-            }
-        };
+        let (e_a, e_tmp) = (&mut self.e_march, &mut self.e_tmp);
         for (index, sig, dir) in &phase.events {
             let mut ta = tau_a.max(phase.quiet);
             if ta >= tau_b {
@@ -514,8 +584,12 @@ impl ExactPropagator {
             }
             let upper = best.map_or(tau_b, |(_, t, _)| t);
             let mut steps = 0u64;
-            exps(ta, &mut e);
-            let (mut ga, mut gpa, _) = sig.value_slope_bound(ta, &e, &lambda, 0.0);
+            if ta.to_bits() == tau_a.to_bits() {
+                e_a.copy_from_slice(&self.e);
+            } else {
+                fill_exps(lambda, ta, e_a);
+            }
+            let (mut ga, mut gpa) = sig.value_slope(ta, e_a, lambda);
             while ta < upper {
                 steps += 1;
                 if steps > MAX_MARCH_STEPS {
@@ -524,14 +598,16 @@ impl ExactPropagator {
                         steps: MAX_MARCH_STEPS,
                     });
                 }
-                let span = upper - ta;
-                let (_, _, l2) = sig.value_slope_bound(ta, &e, &lambda, span);
                 let sigma = if ga != 0.0 { ga.signum() } else { gpa.signum() };
-                let h = safe_step(ga.abs(), sigma * gpa, l2);
+                let h = sig.safe_step(ta, ga, sigma, e_a, lambda, &phase.order, upper - ta);
                 let min_step = 4.0 * f64::EPSILON * (phase.t0 + ta).abs().max(1.0);
                 let tb = (ta + h.max(min_step)).min(upper);
-                exps(tb, &mut e);
-                let (gb, gpb, _) = sig.value_slope_bound(tb, &e, &lambda, 0.0);
+                if tb.to_bits() == tau_b.to_bits() {
+                    e_tmp.copy_from_slice(&self.e_next);
+                } else {
+                    fill_exps(lambda, tb, e_tmp);
+                }
+                let (gb, gpb) = sig.value_slope(tb, e_tmp, lambda);
                 if ga != 0.0 && crosses(ga, gb) {
                     let direction = if ga < 0.0 {
                         Direction::Rising
@@ -539,11 +615,10 @@ impl ExactPropagator {
                         Direction::Falling
                     };
                     if dir.accepts(direction) {
-                        let mut ee = e.clone();
                         let root = brent(
                             |tau| {
-                                exps(tau, &mut ee);
-                                sig.value(tau, &ee)
+                                fill_exps(lambda, tau, e_tmp);
+                                sig.value(tau, e_tmp)
                             },
                             ta,
                             tb,
@@ -560,9 +635,19 @@ impl ExactPropagator {
                 ta = tb;
                 ga = gb;
                 gpa = gpb;
+                std::mem::swap(e_a, e_tmp);
             }
         }
         Ok(best)
+    }
+}
+
+/// E_j = e^{λ_j τ}.
+fn fill_exps(lambda: &[C64], tau: f64, e: &mut [C64]) {
+    for (e, l) in e.iter_mut().zip(lambda) {
+        let m = (l.re * tau).exp();
+        let (s, c) = (l.im * tau).sin_cos();
+        *e = C64::new(m * c, m * s);
     }
 }
 
@@ -662,42 +747,89 @@ fn dissipation(sol: &ModeSolution, poly: &[[f64; 3]], coef: &[C64], k: usize) ->
             let a1 = ci * cj * g * 0.5;
             let a2 = ci * cj.conj() * gc * 0.5;
             let (r1, r2);
-            if s1.norm() > 1e-6 * scale {
+            if product_form(s1, scale) {
                 r1 = a1 / s1;
             } else {
                 r1 = C64::new(0.0, 0.0);
-                direct.push((i, j, a1, s1));
+                direct.push((i, j, a1, s1, false));
             }
-            if i != j && s2.norm() > 1e-6 * scale {
+            if i != j && product_form(s2, scale) {
                 r2 = a2 / s2;
             } else {
                 r2 = C64::new(0.0, 0.0);
-                direct.push((i, j, a2, s2));
+                direct.push((i, j, a2, s2, true));
             }
             constant += (r1 + r2).re;
             products.push((i, j, r1, r2));
         }
     }
+    let t = terms.len();
+    let dense = (products.len() * 4 > t * t).then(|| {
+        let mut r1 = vec![C64::new(0.0, 0.0); t * t];
+        let mut r2 = r1.clone();
+        for &(i, j, a, b) in &products {
+            r1[i * t + j] += a;
+            r2[i * t + j] += b;
+        }
+        (r1, r2)
+    });
     Dissipation {
         linear,
         cross,
         products,
+        dense,
         direct,
         constant,
     }
 }
 
+/// Whether a pair with exponent s (term scale |λ|) is summed in the product form
+/// R (E_i E_j − 1), R = a/s. That form cancels where |sτ| is small, so slow exponents (the
+/// joint's viscous decay, lightly damped self-pairs) go through φ directly instead:
+/// |s| below 1e-6 of the terms' size or below [`SLOW_EXPONENT`].
+fn product_form(s: C64, scale: f64) -> bool {
+    let size = s.norm();
+    size > 1e-6 * scale && size > SLOW_EXPONENT
+}
+
+/// Exponents slower than this (1/s) are never put in the product form: over a phase
+/// their e^{sτ} − 1 is small and would cancel.
+const SLOW_EXPONENT: f64 = 100.0;
+
 fn dissipated(d: &Dissipation, tau: f64, e: &[C64], lambda: &[C64]) -> f64 {
     let mut v = d.linear * tau - d.constant;
-    for ((c, l), _) in d.cross.iter().zip(lambda).zip(e) {
-        v += (c * phi(*l, tau)).re;
+    for ((c, l), e) in d.cross.iter().zip(lambda).zip(e) {
+        if c.re != 0.0 || c.im != 0.0 {
+            v += (c * phi_given(*l, tau, *e)).re;
+        }
     }
-    for &(i, j, r1, r2) in &d.products {
-        v += (r1 * e[i] * e[j] + r2 * e[i] * e[j].conj()).re;
+    match &d.dense {
+        Some((r1, r2)) => {
+            let t = e.len();
+            for (i, ei) in e.iter().enumerate() {
+                let (row1, row2) = (&r1[i * t..(i + 1) * t], &r2[i * t..(i + 1) * t]);
+                let (mut re, mut im) = (0.0, 0.0);
+                for ((a, b), ej) in row1.iter().zip(row2).zip(e) {
+                    // a E_j + b Ē_j
+                    re += (a.re + b.re) * ej.re - (a.im - b.im) * ej.im;
+                    im += (a.im + b.im) * ej.re + (a.re - b.re) * ej.im;
+                }
+                v += ei.re * re - ei.im * im;
+            }
+        }
+        None => {
+            for &(i, j, r1, r2) in &d.products {
+                v += (r1 * e[i] * e[j] + r2 * e[i] * e[j].conj()).re;
+            }
+        }
     }
-    for &(i, j, a, s) in &d.direct {
-        let _ = (i, j);
-        v += (a * phi(s, tau)).re;
+    for &(i, j, a, s, conjugate) in &d.direct {
+        let est = if conjugate {
+            e[i] * e[j].conj()
+        } else {
+            e[i] * e[j]
+        };
+        v += (a * phi_given(s, tau, est)).re;
     }
     v
 }
@@ -734,7 +866,8 @@ impl Propagator for ExactPropagator {
             let t_next = next.unwrap_or(self.t_end);
             if let Some((index, tau, direction)) = self.find_event(self.t - t0, t_next - t0)? {
                 let time = t0 + tau;
-                self.exps(tau);
+                let lambda = &self.phase.as_ref().expect("phase").lambda;
+                fill_exps(lambda, tau, &mut self.e);
                 self.state_at(tau, &mut buf);
                 if !buf.iter().all(|x| x.is_finite()) {
                     return Err(ExactError::NonFinite { time }.into());
@@ -757,7 +890,7 @@ impl Propagator for ExactPropagator {
                 });
             }
             let tau = t_next - t0;
-            self.exps(tau);
+            std::mem::swap(&mut self.e, &mut self.e_next);
             self.state_at(tau, &mut buf);
             if !buf.iter().all(|x| x.is_finite()) {
                 return Err(ExactError::NonFinite { time: t_next }.into());
@@ -807,12 +940,13 @@ mod tests {
             .iter()
             .map(|p| p[0] + tau * (p[1] + tau * p[2]))
             .collect();
-        for (t, c) in sol.terms.iter().zip(coef) {
-            let e = (t.lambda * tau).exp();
+        let e: Vec<C64> = sol.terms.iter().map(|t| (t.lambda * tau).exp()).collect();
+        for ((t, c), e) in sol.terms.iter().zip(coef).zip(&e) {
             for &(i, w) in &t.w {
                 z[i] += (c * e * w).re;
             }
         }
+        z[0] += sol.integrated_rate(coef, &e, tau);
         z
     }
 
@@ -893,6 +1027,54 @@ mod tests {
                 "classical {}: closed {closed:e} vs quadrature {quad:e}",
                 sol.classical
             );
+        }
+    }
+
+    #[test]
+    fn modal_energy_balance_of_a_slip_phase() {
+        let damping = Damping {
+            mass_coefficient: 0.2,
+            stiffness_coefficient: 2e-5,
+        };
+        let eq = ArmEquations::new(&Arm::paper(), 1.05, 10, Model::Linear, Some(damping)).unwrap();
+        let basis = Basis::free(&eq).unwrap();
+        let law = HubLaw {
+            torque: -0.08,
+            stiffness: 0.0,
+            damping: 0.005,
+        };
+        let sol = ModeSolution::moving(&basis, law, 0.2, 2e-5).unwrap();
+        let k = sol.k;
+        // Energy spread over all modes, as after an impact.
+        let z0: Vec<f64> = (0..2 * k)
+            .map(|i| {
+                let j = i % k;
+                let w = basis.omega2[j].sqrt().max(1.0);
+                if i < k { 0.01 / w } else { 0.01 }
+            })
+            .collect();
+        let (poly, coef) = sol.phase(&z0).unwrap();
+        let d = dissipation(&sol, &poly, &coef, k);
+        let lambda: Vec<C64> = sol.terms.iter().map(|t| t.lambda).collect();
+        let energy = |z: &[f64]| {
+            let mut e = 0.0;
+            for i in 0..k {
+                e += 0.5 * z[k + i] * z[k + i];
+                for j in 0..k {
+                    e += 0.5 * z[i] * sol.stiffness[i * k + j] * z[j];
+                }
+            }
+            e
+        };
+        let q1 = |z: &[f64]| (0..k).map(|i| basis.hub[i] * z[i]).sum::<f64>();
+        let e0 = energy(&z0);
+        for tau in [0.002, 0.0025, 0.003, 0.0035, 0.004, 0.01, 0.05, 0.3] {
+            let z = z_at(&sol, &poly, &coef, tau);
+            let e: Vec<C64> = lambda.iter().map(|l| (l * tau).exp()).collect();
+            let work = law.torque * (q1(&z) - q1(&z0)) - dissipated(&d, tau, &e, &lambda);
+            let err = (energy(&z) - e0 - work) / e0;
+            // Observed ≤ 2.7e-13 (5e-12 while η_0 was a term entry W/λ plus an offset).
+            assert!(err.abs() < 1e-12, "τ = {tau}: balance {err:e}");
         }
     }
 

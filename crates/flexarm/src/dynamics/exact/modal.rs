@@ -281,6 +281,8 @@ pub(crate) struct ModeSolution {
     cyclic: bool,
     /// η̇_0 is a polynomial (free hub without stiffness and joint damping): η̈_0 = f_0.
     polynomial_rate: bool,
+    /// The η̇_0 entry of each term (cyclic η_0 with a damped rate; else zeros).
+    rate_entries: Vec<C64>,
     /// Modal force of the constant torque, f̃ = τ0 a.
     force: Vec<f64>,
     /// Modal damping C̃ (k × k), for the dissipation.
@@ -365,6 +367,7 @@ impl ModeSolution {
         let mut sol = ModeSolution {
             k,
             terms: Vec::new(),
+            rate_entries: Vec::new(),
             amplitudes: Amplitudes::Oscillators(Vec::new()),
             core,
             particular: Vec::new(),
@@ -512,7 +515,7 @@ impl ModeSolution {
         // Newton steps on (A − λI)v = 0, vᴴδv = 0 make them accurate to their own size.
         let big = a.iter().fold(0.0f64, |s, x| s.max(x.abs()));
         for e in 0..m {
-            if values[e].im >= 0.0 && values[e].norm() < 1e-2 * big {
+            if values[e].im >= 0.0 && (values[e].norm() < 1e-2 * big) {
                 let (l, v) = refine(&a, values[e], vectors.column(e).into_owned());
                 values[e] = l;
                 vectors.set_column(e, &v);
@@ -596,19 +599,23 @@ impl ModeSolution {
         scale: &[f64],
         k: usize,
     ) -> usize {
-        let mut w: Vec<(usize, C64)> = self
+        let w: Vec<(usize, C64)> = self
             .core
             .iter()
             .zip(vec)
             .zip(scale)
             .map(|((&c, &x), &s)| (c, x / s))
             .collect();
-        if self.cyclic && !self.polynomial_rate {
-            // η_0 = ∫η̇_0: the term's η_0 entry is its η̇_0 entry / λ.
-            if let Some(&(_, rate)) = w.iter().find(|(c, _)| *c == k) {
-                w.push((0, rate / lambda));
-            }
-        }
+        // η_0 = ∫η̇_0 is not a term entry (W/λ e^{λτ} plus an offset would cancel for the
+        // joint's slow decay, |c W/λ| ~ 10³ rad): it is summed through φ(λ, τ) instead.
+        let rate = if self.cyclic && !self.polynomial_rate {
+            w.iter()
+                .find(|(c, _)| *c == k)
+                .map_or(C64::new(0.0, 0.0), |&(_, r)| r)
+        } else {
+            C64::new(0.0, 0.0)
+        };
+        self.rate_entries.push(rate);
         self.terms.push(Term { lambda, weight, w });
         self.terms.len() - 1
     }
@@ -665,18 +672,24 @@ impl ModeSolution {
             poly[k] = [z0[k], f0, 0.0];
             poly[0] = [z0[0], z0[k], 0.5 * f0];
         } else if self.cyclic {
-            // η_0(τ) = η_0(0) + ∫η̇_0: constant rate part from the particular solution,
-            // and the offset that makes z(0) = z0.
-            let offset: f64 = self
-                .terms
-                .iter()
-                .zip(&coef)
-                .filter_map(|(t, c)| t.w.iter().find(|(i, _)| *i == 0).map(|(_, w)| (c * w).re))
-                .sum();
-            let rate = poly[k][0];
-            poly[0] = [z0[0] - offset, rate, 0.0];
+            // η_0(τ) = η_0(0) + z_p[η̇_0] τ + [`Self::integrated_rate`].
+            poly[0] = [z0[0], poly[k][0], 0.0];
         }
         Ok((poly, coef))
+    }
+
+    /// For a cyclic η_0 with a damped rate: Σ_j Re(coef_j W_j[η̇_0] φ(λ_j, τ)), the part of
+    /// η_0(τ) beyond its polynomial (0 otherwise); `e` holds e^{λ_j τ}.
+    pub fn integrated_rate(&self, coef: &[C64], e: &[C64], tau: f64) -> f64 {
+        if !self.cyclic || self.polynomial_rate {
+            return 0.0;
+        }
+        self.terms
+            .iter()
+            .zip(&self.rate_entries)
+            .zip(coef.iter().zip(e))
+            .map(|((t, r), (c, e))| (c * r * super::phi_given(t.lambda, tau, *e)).re)
+            .sum()
     }
 }
 
