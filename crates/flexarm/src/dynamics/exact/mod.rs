@@ -571,74 +571,107 @@ impl ExactPropagator {
         let phase = self.phase.as_ref().expect("phase");
         // E at τ_b: the next sample's, reused by the caller when no event is found.
         fill_exps(&phase.lambda, tau_b, &mut self.e_next);
-        if phase.events.is_empty() {
-            return Ok(None);
-        }
-        let lambda = &phase.lambda;
         let mut best: Option<(usize, f64, Direction)> = None;
-        let (e_a, e_tmp) = (&mut self.e_march, &mut self.e_tmp);
         for (index, sig, dir) in &phase.events {
-            let mut ta = tau_a.max(phase.quiet);
-            if ta >= tau_b {
+            let start = tau_a.max(phase.quiet);
+            if start >= tau_b {
                 continue;
             }
-            let upper = best.map_or(tau_b, |(_, t, _)| t);
-            let mut steps = 0u64;
-            if ta.to_bits() == tau_a.to_bits() {
-                e_a.copy_from_slice(&self.e);
+            if start.to_bits() == tau_a.to_bits() {
+                self.e_march.copy_from_slice(&self.e);
             } else {
-                fill_exps(lambda, ta, e_a);
+                fill_exps(&phase.lambda, start, &mut self.e_march);
             }
-            let (mut ga, mut gpa) = sig.value_slope(ta, e_a, lambda);
-            while ta < upper {
-                steps += 1;
-                if steps > MAX_MARCH_STEPS {
-                    return Err(ExactError::TooManySteps {
-                        time: phase.t0 + ta,
-                        steps: MAX_MARCH_STEPS,
-                    });
-                }
-                let sigma = if ga != 0.0 { ga.signum() } else { gpa.signum() };
-                let h = sig.safe_step(ta, ga, sigma, e_a, lambda, &phase.order, upper - ta);
-                let min_step = 4.0 * f64::EPSILON * (phase.t0 + ta).abs().max(1.0);
-                let tb = (ta + h.max(min_step)).min(upper);
-                if tb.to_bits() == tau_b.to_bits() {
-                    e_tmp.copy_from_slice(&self.e_next);
-                } else {
-                    fill_exps(lambda, tb, e_tmp);
-                }
-                let (gb, gpb) = sig.value_slope(tb, e_tmp, lambda);
-                if ga != 0.0 && crosses(ga, gb) {
-                    let direction = if ga < 0.0 {
-                        Direction::Rising
-                    } else {
-                        Direction::Falling
-                    };
-                    if dir.accepts(direction) {
-                        let root = brent(
-                            |tau| {
-                                fill_exps(lambda, tau, e_tmp);
-                                sig.value(tau, e_tmp)
-                            },
-                            ta,
-                            tb,
-                            ga,
-                            gb,
-                            EVENT_TOL,
-                        );
-                        if best.is_none_or(|(_, t, _)| root < t) {
-                            best = Some((*index, root, direction));
-                        }
-                        break;
-                    }
-                }
-                ta = tb;
-                ga = gb;
-                gpa = gpb;
-                std::mem::swap(e_a, e_tmp);
+            let march = March {
+                signal: sig,
+                lambda: &phase.lambda,
+                order: &phase.order,
+                t0: phase.t0,
+                direction: *dir,
+            };
+            let upper = best.map_or(tau_b, |(_, t, _)| t);
+            let end = (upper.to_bits() == tau_b.to_bits()).then_some(&self.e_next[..]);
+            let (found, steps) =
+                march.first_crossing(start, upper, end, &mut self.e_march, &mut self.e_tmp)?;
+            self.stats.event_evaluations += steps;
+            if let Some((root, direction)) = found {
+                best = Some((*index, root, direction));
             }
         }
         Ok(best)
+    }
+}
+
+/// The search for the first accepted zero crossing of one event signal.
+struct March<'a> {
+    signal: &'a Signal,
+    lambda: &'a [C64],
+    order: &'a [usize],
+    /// Phase start (for the time in errors and the minimal step), s.
+    t0: f64,
+    direction: Direction,
+}
+
+impl March<'_> {
+    /// The first crossing in (start, upper] that `direction` accepts, located to machine
+    /// precision: (τ, direction) or None, and the number of steps taken. `e` holds
+    /// e^{λ start} on entry (scratch after); `end` is e^{λ upper} if known.
+    fn first_crossing(
+        &self,
+        start: f64,
+        upper: f64,
+        end: Option<&[C64]>,
+        e: &mut Vec<C64>,
+        tmp: &mut Vec<C64>,
+    ) -> Result<(Option<(f64, Direction)>, u64), ExactError> {
+        let (sig, lambda) = (self.signal, self.lambda);
+        let mut ta = start;
+        let (mut ga, mut gpa) = sig.value_slope(ta, e, lambda);
+        let mut steps = 0u64;
+        while ta < upper {
+            steps += 1;
+            if steps > MAX_MARCH_STEPS {
+                return Err(ExactError::TooManySteps {
+                    time: self.t0 + ta,
+                    steps: MAX_MARCH_STEPS,
+                });
+            }
+            let sigma = if ga != 0.0 { ga.signum() } else { gpa.signum() };
+            let h = sig.safe_step(ta, ga, sigma, e, lambda, self.order, upper - ta);
+            let min_step = 4.0 * f64::EPSILON * (self.t0 + ta).abs().max(1.0);
+            let tb = (ta + h.max(min_step)).min(upper);
+            match end {
+                Some(eb) if tb.to_bits() == upper.to_bits() => tmp.copy_from_slice(eb),
+                _ => fill_exps(lambda, tb, tmp),
+            }
+            let (gb, gpb) = sig.value_slope(tb, tmp, lambda);
+            if ga != 0.0 && crosses(ga, gb) {
+                let direction = if ga < 0.0 {
+                    Direction::Rising
+                } else {
+                    Direction::Falling
+                };
+                if self.direction.accepts(direction) {
+                    let root = brent(
+                        |tau| {
+                            fill_exps(lambda, tau, tmp);
+                            sig.value(tau, tmp)
+                        },
+                        ta,
+                        tb,
+                        ga,
+                        gb,
+                        EVENT_TOL,
+                    );
+                    return Ok((Some((root, direction)), steps));
+                }
+            }
+            ta = tb;
+            ga = gb;
+            gpa = gpb;
+            std::mem::swap(e, tmp);
+        }
+        Ok((None, steps))
     }
 }
 
@@ -933,6 +966,7 @@ mod tests {
 
     use crate::dynamics::equations::{ArmEquations, Damping, Model};
     use crate::model::Arm;
+    use std::f64::consts::TAU;
 
     /// z(τ) of a phase, evaluated directly.
     fn z_at(sol: &ModeSolution, poly: &[[f64; 3]], coef: &[C64], tau: f64) -> Vec<f64> {
@@ -1112,6 +1146,48 @@ mod tests {
             worst_m < 1e-13 && worst_k < 1e-9,
             "M {worst_m:e}, K {worst_k:e}"
         );
+    }
+
+    /// g(τ) = c0 + Re(s e^{iωτ}) = c0 + cos ωτ (s = 1, λ = iω) plus a fast term of tiny
+    /// amplitude, searched over two periods.
+    fn cosine_march(c0: f64, direction: Direction) -> (Option<(f64, Direction)>, u64) {
+        let omega = 3.0;
+        let lambda = [C64::new(0.0, omega), C64::new(-5.0, 2.0e4)];
+        let signal = Signal {
+            poly: [c0, 0.0, 0.0],
+            s: vec![C64::new(1.0, 0.0), C64::new(1e-9, 0.0)],
+        };
+        let march = March {
+            signal: &signal,
+            lambda: &lambda,
+            order: &[0, 1],
+            t0: 0.0,
+            direction,
+        };
+        let mut e = vec![C64::new(1.0, 0.0); 2];
+        let mut tmp = e.clone();
+        march
+            .first_crossing(0.0, 2.0 * TAU / omega, None, &mut e, &mut tmp)
+            .unwrap()
+    }
+
+    #[test]
+    fn a_tangency_is_passed_and_a_dip_is_found() {
+        // 1 + cos ωτ − 1e-9 (the fast term's amplitude) touches zero from above at
+        // ωτ = π without crossing (its minimum is ≥ 0 up to 2e-9 of slack): no event.
+        let (found, steps) = cosine_march(1.0 + 2e-9, Direction::Falling);
+        assert_eq!(found, None, "touch without crossing");
+        assert!(steps < 2_000, "{steps} steps near the tangency");
+        // Dipping below by 1e-8: the first crossing, just before ωτ = π, is found once.
+        let (found, _) = cosine_march(1.0 - 1e-8, Direction::Falling);
+        let (tau, direction) = found.expect("the dip is found");
+        let exact = (-(1.0 - 1e-8f64)).acos() / 3.0;
+        assert_eq!(direction, Direction::Falling);
+        assert!((tau - exact).abs() < 1e-6, "{tau} vs {exact}");
+        // Rising crossings only: the first accepted one is the way back up.
+        let (found, _) = cosine_march(1.0 - 1e-8, Direction::Rising);
+        let (tau_up, _) = found.expect("the rise is found");
+        assert!(tau_up > tau && (tau_up - (TAU / 3.0 - exact)).abs() < 1e-6);
     }
 
     #[test]
