@@ -139,12 +139,17 @@ impl SymBand {
 
     /// xᵀ A y.
     pub fn bilinear(&self, x: &[f64], y: &[f64]) -> f64 {
+        self.bilinear_from(x, y, 0)
+    }
+
+    /// xᵀ A y over the rows and columns `first..n` only (as if x and y were zero before).
+    pub fn bilinear_from(&self, x: &[f64], y: &[f64], first: usize) -> f64 {
         let kd = self.kd;
         let mut s = 0.0;
-        for i in 0..self.n {
+        for i in first..self.n {
             let row = &self.band[i * (kd + 1)..(i + 1) * (kd + 1)];
             s += row[0] * x[i] * y[i];
-            for k in 1..=kd.min(i) {
+            for k in 1..=kd.min(i - first) {
                 s += row[k] * (x[i] * y[i - k] + x[i - k] * y[i]);
             }
         }

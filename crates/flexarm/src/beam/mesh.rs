@@ -187,13 +187,19 @@ impl Mesh {
 
     /// Absolute from relative coordinates: U = v + v₀·(r − e₀).
     pub fn relative_to_absolute(&self, v: &[f64]) -> Vec<f64> {
+        let mut u = vec![0.0; v.len()];
+        self.relative_to_absolute_into(v, &mut u);
+        u
+    }
+
+    /// [`Self::relative_to_absolute`] into `u` (no allocation).
+    pub fn relative_to_absolute_into(&self, v: &[f64], u: &mut [f64]) {
         let v0 = v[0];
-        let mut u = v.to_vec();
+        u.copy_from_slice(v);
         for j in 1..=self.elements {
             u[2 * j - 1] += v0 * self.node_x(j);
             u[2 * j] += v0;
         }
-        u
     }
 
     /// Relative from absolute coordinates: v = U − U₀·(r − e₀).

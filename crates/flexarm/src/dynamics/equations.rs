@@ -414,24 +414,24 @@ impl ArmEquations {
 
     /// Kinetic energy ½ vᵀM(q)v, J.
     pub fn kinetic_energy(&mut self, q: &[f64], v: &[f64]) -> f64 {
-        let u = self.absolute_velocities(v);
         let delta = self.hub_extra(q);
-        0.5 * (self.base.bilinear(&u, &u) + delta * u[0] * u[0])
+        let u = &mut self.work.t4;
+        self.mesh.relative_to_absolute_into(v, u);
+        0.5 * (self.base.bilinear(u, u) + delta * u[0] * u[0])
     }
 
-    /// Strain energy ½ dᵀK d, J.
+    /// Strain energy ½ dᵀK d, J (d = q without its entry 0).
     pub fn strain_energy(&self, q: &[f64]) -> f64 {
-        let mut d = q.to_vec();
-        d[0] = 0.0;
-        0.5 * self.stiffness.bilinear(&d, &d)
+        0.5 * self.stiffness.bilinear_from(q, q, 1)
     }
 
     /// Generalized momentum conjugate to q1, p1 = ∂T/∂q̇1, kg m²/s: the angular momentum
     /// of the arm about the joint in the chosen model (exact for `paper`).
     pub fn angular_momentum(&mut self, q: &[f64], v: &[f64]) -> f64 {
-        let u = self.absolute_velocities(v);
         let delta = self.hub_extra(q);
-        self.base.bilinear(&self.rigid, &u) + delta * u[0]
+        let u = &mut self.work.t4;
+        self.mesh.relative_to_absolute_into(v, u);
+        self.base.bilinear(&self.rigid, u) + delta * u[0]
     }
 
     /// Impulsive hub reset: applies the joint torque impulse that brings q̇1 to `target`

@@ -561,16 +561,20 @@ pub fn simulate(
     let mut clock = SampleClock::new(0.0, 1.0 / settings.sample_rate, settings.duration)?;
     let mut samples: Vec<Sample> =
         Vec::with_capacity((settings.duration * settings.sample_rate) as usize + 2);
-    let mut raw: Vec<(f64, Vec<f64>)> = Vec::new();
+    // Sample times and states of one `advance` (flat: no allocation per sample).
+    let (mut raw_t, mut raw_y): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    let dim = y.len();
     let mut failure = None;
     let mut events = 0u64;
 
     loop {
-        raw.clear();
+        raw_t.clear();
+        raw_y.clear();
         let stop = propagator.advance(&mut sys, &mut clock, &mut |t, yy| {
-            raw.push((t, yy.to_vec()))
+            raw_t.push(t);
+            raw_y.extend_from_slice(yy);
         });
-        for (t, yy) in &raw {
+        for (t, yy) in raw_t.iter().zip(raw_y.chunks_exact(dim)) {
             samples.push(sample(&mut sys, *t, yy, &st, energy0, momentum0));
         }
         progress(propagator.time());

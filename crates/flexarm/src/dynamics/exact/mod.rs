@@ -300,7 +300,8 @@ struct Phase {
     joint: Joint,
     sol: Rc<ModeSolution>,
     basis: Rc<Basis>,
-    poly: Vec<[f64; 3]>,
+    /// B p(τ): the polynomial part in the paper's coordinates (2n entries).
+    poly_physical: Vec<[f64; 3]>,
     coef: Vec<C64>,
     lambda: Vec<C64>,
     /// Stuck joint angle, rad.
@@ -339,7 +340,6 @@ pub(crate) struct ExactPropagator {
     e_next: Vec<C64>,
     e_march: Vec<C64>,
     e_tmp: Vec<C64>,
-    z: Vec<f64>,
 }
 
 impl ExactPropagator {
@@ -372,7 +372,6 @@ impl ExactPropagator {
             e_next: Vec::new(),
             e_march: Vec::new(),
             e_tmp: Vec::new(),
-            z: Vec::new(),
         };
         p.start(sys)?;
         Ok(p)
@@ -426,6 +425,18 @@ impl ExactPropagator {
         basis.project(&self.y[..n], &mut z0[..k]);
         basis.project(&self.y[n..2 * n], &mut z0[k..]);
         let (poly, coef) = sol.phase(&z0)?;
+        let mut poly_physical = vec![[0.0; 3]; 2 * n];
+        for d in 0..3 {
+            let pos: Vec<f64> = poly[..k].iter().map(|p| p[d]).collect();
+            let vel: Vec<f64> = poly[k..].iter().map(|p| p[d]).collect();
+            let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
+            basis.expand(&pos, &mut q);
+            basis.expand(&vel, &mut v);
+            for i in 0..n {
+                poly_physical[i][d] = q[i];
+                poly_physical[n + i][d] = v[i];
+            }
+        }
         let lambda: Vec<C64> = sol.terms.iter().map(|t| t.lambda).collect();
         let locked = key == JointKey::Stick;
         let law = if locked {
@@ -494,7 +505,6 @@ impl ExactPropagator {
         self.e_tmp = self.e.clone();
         let mut order: Vec<usize> = (0..lambda.len()).collect();
         order.sort_by(|&i, &j| lambda[i].norm().total_cmp(&lambda[j].norm()));
-        self.z = vec![0.0; 2 * k];
         self.phase = Some(Phase {
             t0: self.t,
             joint: sys.joint,
@@ -510,7 +520,7 @@ impl ExactPropagator {
             order,
             sol,
             basis,
-            poly,
+            poly_physical,
             coef,
             lambda,
         });
@@ -524,18 +534,28 @@ impl ExactPropagator {
         let n = self.n;
         let sol = &phase.sol;
         let k = sol.k;
-        for (z, p) in self.z.iter_mut().zip(&phase.poly) {
-            *z = p[0] + tau * (p[1] + tau * p[2]);
+        // x = B p(τ) + Σ Re(c_j E_j B W_j) (+ B's hub column × the integrated rate).
+        let x = &mut out[..2 * n];
+        for (i, xi) in x.iter_mut().enumerate() {
+            let [a, b, c] = phase.poly_physical[i];
+            *xi = a + tau * (b + tau * c);
         }
-        for ((t, c), e) in sol.terms.iter().zip(&phase.coef).zip(&self.e) {
+        for (j, (c, e)) in phase.coef.iter().zip(&self.e).enumerate() {
             let ce = c * e;
-            for &(i, w) in &t.w {
-                self.z[i] += (ce * w).re;
+            let (re, im) = (
+                &sol.physical_re[j * 2 * n..(j + 1) * 2 * n],
+                &sol.physical_im[j * 2 * n..(j + 1) * 2 * n],
+            );
+            for ((xi, r), m) in x.iter_mut().zip(re).zip(im) {
+                *xi += ce.re * r - ce.im * m;
             }
         }
-        self.z[0] += sol.integrated_rate(&phase.coef, &self.e, tau);
-        phase.basis.expand(&self.z[..k], &mut out[..n]);
-        phase.basis.expand(&self.z[k..], &mut out[n..2 * n]);
+        let rate = sol.integrated_rate(&phase.coef, &self.e, tau);
+        if rate != 0.0 {
+            for r in 0..n {
+                x[r] += phase.basis.to_q[r * k] * rate;
+            }
+        }
         let lambda = &phase.lambda;
         let d = dissipated(&phase.dissipation, tau, &self.e, lambda);
         match phase.joint {

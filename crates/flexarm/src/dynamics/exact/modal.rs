@@ -281,6 +281,10 @@ pub(crate) struct ModeSolution {
     cyclic: bool,
     /// η̇_0 is a polynomial (free hub without stiffness and joint damping): η̈_0 = f_0.
     polynomial_rate: bool,
+    /// Each term's W in the paper's coordinates, (B W^η, B W^η̇) (2n entries per term,
+    /// real and imaginary parts), for the direct evaluation of the state.
+    pub physical_re: Vec<f64>,
+    pub physical_im: Vec<f64>,
     /// The η̇_0 entry of each term (cyclic η_0 with a damped rate; else zeros).
     rate_entries: Vec<C64>,
     /// Modal force of the constant torque, f̃ = τ0 a.
@@ -367,6 +371,8 @@ impl ModeSolution {
         let mut sol = ModeSolution {
             k,
             terms: Vec::new(),
+            physical_re: Vec::new(),
+            physical_im: Vec::new(),
             rate_entries: Vec::new(),
             amplitudes: Amplitudes::Oscillators(Vec::new()),
             core,
@@ -382,6 +388,21 @@ impl ModeSolution {
             sol.build_oscillators(basis)?;
         } else {
             sol.build_dense(basis)?;
+        }
+        let n = basis.to_q.len() / k;
+        for t in &sol.terms {
+            let mut re = vec![0.0; 2 * n];
+            let mut im = vec![0.0; 2 * n];
+            for &(i, w) in &t.w {
+                let (col, off) = if i < k { (i, 0) } else { (i - k, n) };
+                for r in 0..n {
+                    let b = basis.to_q[r * k + col];
+                    re[off + r] += b * w.re;
+                    im[off + r] += b * w.im;
+                }
+            }
+            sol.physical_re.extend_from_slice(&re);
+            sol.physical_im.extend_from_slice(&im);
         }
         Ok(sol)
     }
