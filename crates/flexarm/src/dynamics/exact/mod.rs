@@ -43,13 +43,29 @@
 //!   z(τ) = p(τ) + Σ_j Re(c_j W_j e^{λ_j τ}),   τ = t − t_phase,
 //!
 //! with p a vector polynomial of degree ≤ 2, λ_j the eigenvalues of A (one of each
-//! conjugate pair, weight 2 in c_j, and the real ones), W_j the eigenvectors extended to
-//! the cyclic η₀ by W_j[η₀] = W_j[η̇₀]/λ_j, and c_j from z(0). *Classical* modes (the
-//! stuck joint; a free hub without α, c_j and k_p) are solved oscillator by oscillator,
-//! λ = −σ ± √(σ² − ω²) with σ = C̃_ii/2 and the refined ω; a near-critical pair is split
-//! to 1e-7 ω. Otherwise A is decomposed once per joint mode: nalgebra's complex Schur form,
-//! eigenvectors by back-substitution, residuals checked, positions scaled by ω so that A's
-//! entries have the size of the frequencies; c from one complex LU solve per phase.
+//! conjugate pair, weight 2 in c_j, and the real ones), W_j the eigenvectors and c_j from
+//! z(0). A cyclic η₀ is summed as η₀(0) + z_p[η̇₀] τ + Σ_j Re(c_j W_j[η̇₀] φ(λ_j, τ)) with
+//! φ(λ, τ) = (e^{λτ} − 1)/λ: written instead as W_j[η̇₀]/λ_j e^{λτ} plus an offset it
+//! cancels for the joint's slow viscous decay (|c W/λ| ~ 10³ rad against a joint angle of
+//! order 1), which cost 1e-12 rad in the joint angle and 4e-12 in the energy balance.
+//! *Classical* modes (the stuck joint; a free hub without α, c_j and k_p) are solved
+//! oscillator by oscillator, λ = −σ ± √(σ² − ω²) with σ = C̃_ii/2; a near-critical pair is
+//! split to 1e-7 ω. Otherwise A is decomposed once per joint mode: nalgebra's complex
+//! Schur form, eigenvectors by back-substitution, residuals checked, positions scaled by ω
+//! so that A's entries have the size of the frequencies, and eigenvalues below 1e-2 ‖A‖
+//! refined by Newton's method (the Schur form's absolute error ε‖A‖ is a large relative
+//! one on the joint's slow decay); c from one complex LU solve per phase.
+//!
+//! The frequencies are the compensated Rayleigh quotients of the *physical* f64 matrices
+//! that the explicit integrators use (not the modal analysis' values, which belong to the
+//! exactly scaled matrices and differ by the entries' rounding — 2e-12 m of tip error over
+//! 10 s at 20 elements), and the flexible modes are made exactly M₀-orthogonal to the rigid
+//! rotation. Checked: `tests/exact_reference.rs` (a double-double matrix exponential of the
+//! same FE model, 1.3e-14 m at 10 elements and 8.4e-15 m at 20 over 10 s);
+//! `tests/exact_propagation.rs` (DOP853 at rtol 1e-12 on the paper's experiment, 6e-14
+//! rad and the same 12 switches; eight random scenarios with friction, damping, constant
+//! and PD control and collisions, ≤ 4.2e-13 rad); the unit tests below (the dissipation
+//! against a quadrature, the energy balance of a slip phase, the event march).
 //!
 //! # Quadratures and balances
 //! The driver's W = ∫(τ q̇1 − ḋᵀCḋ) and A = ∫τ are computed in closed form too, not from
