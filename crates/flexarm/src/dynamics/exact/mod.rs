@@ -414,10 +414,20 @@ impl ExactPropagator {
         if let Some((_, s)) = self.solutions.iter().find(|(k, _)| *k == key) {
             return Ok((s.clone(), basis));
         }
-        let sol = if locked {
-            ModeSolution::locked(&basis, self.alpha, self.beta)?
-        } else {
-            ModeSolution::moving(&basis, hub_law(sys, key), self.alpha, self.beta)?
+        let other = match key {
+            JointKey::Slip(s) => self
+                .solutions
+                .iter()
+                .find(|(k, _)| *k == JointKey::Slip(-s))
+                .map(|(_, sol)| sol.clone()),
+            _ => None,
+        };
+        let sol = match (locked, other) {
+            (true, _) => ModeSolution::locked(&basis, self.alpha, self.beta)?,
+            (false, Some(sol)) => sol.with_torque(&basis, hub_law(sys, key).torque)?,
+            (false, None) => {
+                ModeSolution::moving(&basis, hub_law(sys, key), self.alpha, self.beta)?
+            }
         };
         let sol = Rc::new(sol);
         self.solutions.push((key, sol.clone()));
@@ -1145,6 +1155,34 @@ mod tests {
             let err = (energy(&z) - e0 - work) / e0;
             // Observed ≤ 2.7e-13 (5e-12 while η_0 was a term entry W/λ plus an offset).
             assert!(err.abs() < 1e-12, "τ = {tau}: balance {err:e}");
+        }
+    }
+
+    #[test]
+    fn the_other_slip_direction_shares_the_decomposition() {
+        let eq = ArmEquations::new(&Arm::paper(), 1.05, 5, Model::Linear, None).unwrap();
+        let basis = Basis::free(&eq).unwrap();
+        for damping in [0.0, 0.005] {
+            let law = |torque| HubLaw {
+                torque,
+                stiffness: 0.0,
+                damping,
+            };
+            let (alpha, beta) = (0.2, 2e-5);
+            let fresh = ModeSolution::moving(&basis, law(0.08), alpha, beta).unwrap();
+            let shared = ModeSolution::moving(&basis, law(-0.08), alpha, beta)
+                .unwrap()
+                .with_torque(&basis, 0.08)
+                .unwrap();
+            let z0: Vec<f64> = (0..2 * basis.k).map(|i| 0.01 * (i as f64).cos()).collect();
+            for tau in [0.0, 0.01, 0.7] {
+                let (pa, ca) = fresh.phase(&z0).unwrap();
+                let (pb, cb) = shared.phase(&z0).unwrap();
+                let (za, zb) = (z_at(&fresh, &pa, &ca, tau), z_at(&shared, &pb, &cb, tau));
+                for (a, b) in za.iter().zip(&zb) {
+                    assert!((a - b).abs() < 1e-12 * (1.0 + a.abs()), "{a} vs {b}");
+                }
+            }
         }
     }
 

@@ -285,6 +285,8 @@ pub(crate) struct ModeSolution {
     /// real and imaginary parts), for the direct evaluation of the state.
     pub physical_re: Vec<f64>,
     pub physical_im: Vec<f64>,
+    /// LU of the (scaled) core matrix A, for the particular solution of another torque.
+    core_lu: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
     /// The η̇_0 entry of each term (cyclic η_0 with a damped rate; else zeros).
     rate_entries: Vec<C64>,
     /// Modal force of the constant torque, f̃ = τ0 a.
@@ -332,6 +334,43 @@ impl ModeSolution {
         )
     }
 
+    /// The same modes under another constant hub torque (slipping the other way: the
+    /// Coulomb torque changes sign, the matrices do not): only the particular solution and
+    /// the polynomial force are new, the decomposition is shared.
+    pub fn with_torque(&self, basis: &Basis, torque: f64) -> Result<Self, ExactError> {
+        let mut sol = self.clone();
+        sol.force = basis.hub.iter().map(|x| torque * x).collect();
+        let k = self.k;
+        match (&self.core_lu, &self.amplitudes) {
+            (Some(lu), Amplitudes::Dense { scale, .. }) => {
+                let g = DVector::<f64>::from_iterator(
+                    self.core.len(),
+                    self.core
+                        .iter()
+                        .map(|&c| if c >= k { -sol.force[c - k] } else { 0.0 }),
+                );
+                let zp = lu
+                    .solve(&g)
+                    .ok_or_else(|| ExactError::Decomposition("singular core matrix".into()))?;
+                sol.particular = (0..zp.len()).map(|r| zp[r] / scale[r]).collect();
+            }
+            _ => {
+                sol.particular = self
+                    .core
+                    .iter()
+                    .map(|&c| {
+                        if c < k {
+                            sol.force[c] / self.stiffness[c * k + c]
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+            }
+        }
+        Ok(sol)
+    }
+
     /// The locked hub (stuck joint): classical modes of the clamped link.
     pub fn locked(basis: &Basis, alpha: f64, beta: f64) -> Result<Self, ExactError> {
         let k = basis.k;
@@ -373,6 +412,7 @@ impl ModeSolution {
             terms: Vec::new(),
             physical_re: Vec::new(),
             physical_im: Vec::new(),
+            core_lu: None,
             rate_entries: Vec::new(),
             amplitudes: Amplitudes::Oscillators(Vec::new()),
             core,
@@ -524,12 +564,12 @@ impl ModeSolution {
             }
         }
         // Particular solution z_p = −A⁻¹g (A is nonsingular on the core).
-        let zp = a
-            .clone()
-            .lu()
+        let core_lu = a.clone().lu();
+        let zp = core_lu
             .solve(&(-&g))
             .ok_or_else(|| ExactError::Decomposition("singular core matrix".into()))?;
         self.particular = (0..m).map(|r| zp[r] / scale[r]).collect();
+        self.core_lu = Some(core_lu);
         let (mut values, mut vectors) = eigen(&a)?;
         // Eigenvalues much smaller than ‖A‖ (the joint's slow viscous decay, the lowest
         // modes) carry the Schur form's absolute error ε‖A‖ as a large relative one: two
