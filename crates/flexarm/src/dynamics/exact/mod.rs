@@ -356,13 +356,22 @@ pub(crate) struct ExactPropagator {
     e_next: Vec<C64>,
     e_march: Vec<C64>,
     e_tmp: Vec<C64>,
+    /// e^{λ dt} for the sample interval dt, and how many steps have used it since E was
+    /// last evaluated directly.
+    step_factor: Vec<C64>,
+    sample_interval: f64,
+    recurrences: u32,
 }
+
+/// E is evaluated directly at least every this many sample steps (the recurrence
+/// E(τ + dt) = E(τ) e^{λ dt} otherwise: no sin/cos per sample).
+const RECURRENCE_SPAN: u32 = 32;
 
 impl ExactPropagator {
     pub(crate) fn new(
         sys: &mut ArmSystem,
         _motion: &FiniteMotion,
-        _sample_interval: f64,
+        sample_interval: f64,
         t0: f64,
         y0: &[f64],
         t_end: f64,
@@ -388,6 +397,9 @@ impl ExactPropagator {
             e_next: Vec::new(),
             e_march: Vec::new(),
             e_tmp: Vec::new(),
+            step_factor: Vec::new(),
+            sample_interval,
+            recurrences: 0,
         };
         p.start(sys)?;
         Ok(p)
@@ -529,6 +541,9 @@ impl ExactPropagator {
         self.e_next = self.e.clone();
         self.e_march = self.e.clone();
         self.e_tmp = self.e.clone();
+        self.step_factor = self.e.clone();
+        fill_exps(&lambda, self.sample_interval, &mut self.step_factor);
+        self.recurrences = RECURRENCE_SPAN;
         let mut order: Vec<usize> = (0..lambda.len()).collect();
         order.sort_by(|&i, &j| lambda[i].norm().total_cmp(&lambda[j].norm()));
         self.phase = Some(Phase {
@@ -615,8 +630,20 @@ impl ExactPropagator {
         tau_b: f64,
     ) -> Result<Option<(usize, f64, Direction)>, ExactError> {
         let phase = self.phase.as_ref().expect("phase");
-        // E at τ_b: the next sample's, reused by the caller when no event is found.
-        fill_exps(&phase.lambda, tau_b, &mut self.e_next);
+        // E at τ_b: the next sample's, reused by the caller when no event is found. One
+        // sample interval on: by the recurrence (the interval's rounding, ~ε τ, moves the
+        // fastest phase by ε τ |λ| per step), re-anchored every RECURRENCE_SPAN steps.
+        let dt = self.sample_interval;
+        let one_step = ((tau_b - tau_a) - dt).abs() <= 8.0 * f64::EPSILON * tau_b.abs().max(1.0);
+        if one_step && self.recurrences < RECURRENCE_SPAN {
+            for ((n, e), m) in self.e_next.iter_mut().zip(&self.e).zip(&self.step_factor) {
+                *n = e * m;
+            }
+            self.recurrences += 1;
+        } else {
+            fill_exps(&phase.lambda, tau_b, &mut self.e_next);
+            self.recurrences = 0;
+        }
         let mut best: Option<(usize, f64, Direction)> = None;
         for (index, sig, dir) in &phase.events {
             let start = tau_a.max(phase.quiet);
