@@ -24,13 +24,14 @@ const CHROMIUM_TIMEOUT: Duration = Duration::from_secs(90);
 const WINDOW: (u32, u32) = (1280, 2400);
 
 /// The section ids, in order.
-const SECTIONS: [&str; 8] = [
+const SECTIONS: [&str; 9] = [
     "about",
     "parameters",
     "table-1",
     "convergence",
     "modes",
     "finite-motion",
+    "mesh-convergence",
     "diagnostics",
     "model-choice",
 ];
@@ -234,6 +235,84 @@ fn the_other_sections_carry_their_numbers() {
     let k = section(html, "model-choice");
     assert!(k.contains("stiffened") && k.contains("paper (Eq. 15)"));
     assert!(k.contains("The paper model diverges"));
+}
+
+/// The cells of the body rows of the first table in `html`.
+fn table_rows(html: &str) -> Vec<Vec<&str>> {
+    let start = html.find("<tbody>").expect("a table body");
+    let end = html[start..].find("</tbody>").expect("the body closes") + start;
+    html[start..end]
+        .split("<tr>")
+        .skip(1)
+        .map(|row| {
+            row.split("<td>")
+                .skip(1)
+                .map(|cell| &cell[..cell.find("</td>").expect("the cell closes")])
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_finite_motion_converges_in_n_for_every_initial_state() {
+    let html = &report().html;
+    let m = section(html, "mesh-convergence");
+    assert!(m.contains("<h2>7. Convergence of the finite motion in N</h2>"));
+    assert!(m.contains("“5–10 elements is sufficient”"));
+    assert!(m.contains("exact propagator"));
+    // --quick: N = 5, 10, 20 for each of the three initial states, in that order.
+    let states = ["continuous", "finite_element", "projected"];
+    let counts = ["5", "10", "20"];
+    let rows = table_rows(m);
+    let labels: Vec<(&str, &str)> = rows.iter().map(|r| (r[0], r[1])).collect();
+    let expected: Vec<(&str, &str)> = states
+        .iter()
+        .flat_map(|s| counts.iter().map(move |n| (*s, *n)))
+        .collect();
+    assert_eq!(labels, expected);
+    assert!(m.contains("Δ vs N = 20"), "the finest quick mesh");
+    for row in &rows {
+        // Initial state, N, then value, Δ and order of three quantities.
+        assert_eq!(row.len(), 11, "{row:?}");
+        for cell in [row[2], row[5], row[8]] {
+            let v: f64 = cell.parse().unwrap_or_else(|_| panic!("{cell} in {row:?}"));
+            assert!(v.is_finite());
+        }
+    }
+    for state in states {
+        let angle = |n: &str| -> f64 {
+            let row = rows.iter().find(|r| r[0] == state && r[1] == n).unwrap();
+            row[2].parse().unwrap()
+        };
+        let (a5, a10, a20) = (angle("5"), angle("10"), angle("20"));
+        let finest = a20;
+        // The N = 20 final angle is closer to the finest value than N = 5's, and the
+        // successive differences shrink.
+        assert!(
+            (a20 - finest).abs() < (a5 - finest).abs(),
+            "{state}: {a5} {a20}"
+        );
+        assert!(
+            (a20 - a10).abs() < (a10 - a5).abs(),
+            "{state}: {a5} {a10} {a20}"
+        );
+        // The joint comes to rest within the 10 s at every N.
+        for n in counts {
+            let row = rows.iter().find(|r| r[0] == state && r[1] == n).unwrap();
+            let settle: f64 = row[5].parse().unwrap();
+            assert!(settle > 0.0 && settle < 10.0, "{state} N = {n}: {settle}");
+        }
+    }
+    // The interpretation, from the numbers.
+    assert!(
+        m.contains("converge"),
+        "which initial state converges fastest"
+    );
+    assert!(m.contains("Relative to N = 20, N = 10 differs"));
+    // The integrators: the mesh study by the exact propagator, the rest by DOP853.
+    let used = "DOP853 in Sections 6, 8 and 9, the exact propagator in Section 7";
+    assert!(section(html, "about").contains(used));
+    assert!(section(html, "parameters").contains(used));
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! independent pieces run in parallel on rayon's pool.
 
 use anyhow::{Context, Result, anyhow};
-use flexarm::dynamics::{FiniteMotion, Integrator, Model, SimulationRun, simulate};
+use flexarm::dynamics::{FiniteMotion, InitialState, Integrator, Model, SimulationRun, simulate};
 use flexarm::impulse::convergence::{ConvergenceStudy, study};
 use flexarm::impulse::{Detachment, ImpulseProblem, Outcome, solve_continuous, solve_fe};
 use flexarm::modes::{FeProblem, ModalBeam, Root, fe_modes, natural_frequencies};
@@ -28,7 +28,21 @@ pub const DETACHMENT_COEFFICIENT: f64 = 0.05;
 pub const CONVERGENCE_COUNTS: [usize; 11] =
     [5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10_000];
 
-/// Simulated time of every finite-motion run with `--quick`, s.
+/// Element counts of the finite-motion mesh study (with `--quick`, the first
+/// [`QUICK_MESH_COUNTS`] of them).
+pub const MESH_COUNTS: [usize; 4] = [5, 10, 20, 40];
+
+/// How many of [`MESH_COUNTS`] the mesh study runs with `--quick`.
+pub const QUICK_MESH_COUNTS: usize = 3;
+
+/// The initial states of the mesh study, the paper's choice first.
+pub const MESH_INITIAL_STATES: [InitialState; 3] = [
+    InitialState::Continuous,
+    InitialState::FiniteElement,
+    InitialState::Projected,
+];
+
+/// Simulated time of the paper-scenario runs with `--quick` (all but the mesh study's), s.
 pub const QUICK_DURATION: f64 = 2.0;
 
 /// Modes per eigenproblem in the modal table.
@@ -76,6 +90,17 @@ pub struct Run {
     pub wall: f64,
 }
 
+/// The finite motion of the paper scenario on successively finer meshes, for each
+/// initial state, with the exact propagator.
+pub struct MeshStudy {
+    /// Element counts, increasing.
+    pub counts: Vec<usize>,
+    /// Simulated time, s (the scenario's, also with `--quick`).
+    pub duration: f64,
+    /// Per initial state (in [`MESH_INITIAL_STATES`] order), one run per count.
+    pub runs: Vec<(InitialState, Vec<Run>)>,
+}
+
 /// The impulsive event, solved four ways.
 pub struct Events {
     /// Continuous (Eq. 26), no detachment.
@@ -110,6 +135,8 @@ pub struct Results {
     pub variants: Vec<Run>,
     /// The paper and stiffened models on the default scenario (linear is variant (a)).
     pub models: Vec<Run>,
+    /// The finite motion over [`MESH_COUNTS`] for each initial state.
+    pub mesh: MeshStudy,
     /// The spin-up benchmark: paper model, stiffened model.
     pub kane_runs: Vec<Run>,
     /// First cantilever frequency of the benchmark's beam, rad/s.
@@ -211,6 +238,70 @@ fn jobs(s: &Scenario, kane: &Scenario, duration: f64) -> (Vec<Job>, usize, usize
     (all, nv, nm)
 }
 
+/// The mesh-study jobs, the largest meshes first (they take longest), and the counts.
+///
+/// The study runs the scenario's whole duration also with `--quick`: the joint comes to
+/// rest after the quick runs' end, and the exact propagator makes the coarse meshes
+/// of the quick study cheap.
+fn mesh_jobs(s: &Scenario, quick: bool) -> (Vec<(usize, Job)>, Vec<usize>) {
+    let counts: Vec<usize> = if quick {
+        MESH_COUNTS[..QUICK_MESH_COUNTS].to_vec()
+    } else {
+        MESH_COUNTS.to_vec()
+    };
+    let mut jobs = Vec::new();
+    for &elements in counts.iter().rev() {
+        for (k, &initial_state) in MESH_INITIAL_STATES.iter().enumerate() {
+            let mut motion = s.motion;
+            motion.settings.integrator = Integrator::Exact;
+            motion.settings.initial_state = initial_state;
+            jobs.push((
+                k,
+                Job {
+                    label: format!("{}, N = {elements}", initial_state_name(initial_state)),
+                    problem: s.problem.clone(),
+                    elements,
+                    motion,
+                },
+            ));
+        }
+    }
+    (jobs, counts)
+}
+
+/// The scenario-file name of an initial state.
+pub fn initial_state_name(state: InitialState) -> &'static str {
+    match state {
+        InitialState::Continuous => "continuous",
+        InitialState::FiniteElement => "finite_element",
+        InitialState::Projected => "projected",
+    }
+}
+
+/// Runs the mesh study in parallel.
+fn mesh(s: &Scenario, quick: bool) -> Result<MeshStudy> {
+    let (jobs, counts) = mesh_jobs(s, quick);
+    let done = jobs
+        .into_par_iter()
+        .map(|(k, job)| Ok((k, job.run()?)))
+        .collect::<Result<Vec<_>>>()?;
+    let mut runs: Vec<(InitialState, Vec<Run>)> = MESH_INITIAL_STATES
+        .iter()
+        .map(|&state| (state, Vec::new()))
+        .collect();
+    for (k, run) in done {
+        runs[k].1.push(run);
+    }
+    for (_, row) in &mut runs {
+        row.sort_by_key(|run| run.run.summary.elements);
+    }
+    Ok(MeshStudy {
+        counts,
+        duration: s.motion.settings.duration,
+        runs,
+    })
+}
+
 /// Table 1 with our FE solution and the exact one.
 fn table1(problem: &ImpulseProblem) -> Result<Vec<Table1Entry>> {
     TABLE_1
@@ -289,11 +380,16 @@ pub fn all(quick: bool) -> Result<Results> {
         scenario.motion.settings.duration
     };
     let (jobs, nv, nm) = jobs(&scenario, &kane, duration);
-    let (runs, (table, (convergence, (modal, events)))) = rayon::join(
+    let ((runs, mesh), (table, (convergence, (modal, events)))) = rayon::join(
         || {
-            jobs.into_par_iter()
-                .map(Job::run)
-                .collect::<Result<Vec<_>>>()
+            rayon::join(
+                || {
+                    jobs.into_par_iter()
+                        .map(Job::run)
+                        .collect::<Result<Vec<_>>>()
+                },
+                || mesh(&scenario, quick),
+            )
         },
         || {
             rayon::join(
@@ -334,6 +430,7 @@ pub fn all(quick: bool) -> Result<Results> {
         events: events.context("impulsive event")?,
         variants: runs,
         models,
+        mesh: mesh.context("mesh study of the finite motion")?,
         kane_runs,
         kane_first_frequency,
         compute_wall: started.elapsed().as_secs_f64(),

@@ -1,26 +1,41 @@
-//! The eight sections of the report, each a function from the [`Results`] to HTML.
+//! The nine sections of the report, each a function from the [`Results`] to HTML.
 
-use super::compute::{CONVERGENCE_COUNTS, DETACHMENT_COEFFICIENT, QUICK_DURATION, Results, Run};
+use super::compute::{
+    CONVERGENCE_COUNTS, DETACHMENT_COEFFICIENT, QUICK_DURATION, Results, Run, initial_state_name,
+};
 use super::html::{esc, figure, section, table, text_table};
 use crate::format::num;
 use crate::plot::{Chart, Scale, Series, Style};
 use anyhow::Result;
 use flexarm::dynamics::{InitialState, Integrator, Model, Sample, Summary};
 use flexarm::impulse::Outcome;
+use flexarm::impulse::convergence::order_from_three;
 use flexarm::reference::{CONTINUOUS_TIP_RATE, ROUND_OFF_ROWS, agrees_in_printed_digits};
 use std::fmt::Write as _;
 
 /// Section ids and headings, in order (the contents list and the tests use them).
-pub const SECTIONS: [(&str, &str); 8] = [
+pub const SECTIONS: [(&str, &str); 9] = [
     ("about", "1. What this is"),
     ("parameters", "2. Parameters"),
     ("table-1", "3. Table 1: the impulsive motion"),
     ("convergence", "4. Convergence to the analytical solution"),
     ("modes", "5. Natural frequencies after the capture"),
     ("finite-motion", "6. Finite motion: Figs. 2 and 3"),
-    ("diagnostics", "7. Diagnostics: energy and momentum"),
-    ("model-choice", "8. Model choice: the kinetic energy"),
+    (
+        "mesh-convergence",
+        "7. Convergence of the finite motion in N",
+    ),
+    ("diagnostics", "8. Diagnostics: energy and momentum"),
+    ("model-choice", "9. Model choice: the kinetic energy"),
 ];
+
+/// The number of the section with id `id` (for cross-references in the text).
+fn number(id: &str) -> usize {
+    SECTIONS
+        .iter()
+        .position(|(i, _)| *i == id)
+        .map_or(0, |k| k + 1)
+}
 
 /// Bottom of the convergence figure's error axis.
 const CONVERGENCE_FLOOR: f64 = 1e-16;
@@ -96,7 +111,7 @@ pub fn header(r: &Results, version: &str, date: &str) -> String {
         let _ = write!(out, "<li><a href=\"#{id}\">{}</a></li>", esc(title));
     }
     out.push_str("</ol></nav>\n");
-    let mut body = String::from(
+    let mut body = format!(
         "<p>flexarm models the paper's system — a rigid hub on a revolute joint moving in a \
          horizontal plane, a uniform Euler–Bernoulli link clamped to it, and an end-effector \
          point mass — when the tip captures or collides with an object. It computes the jumps \
@@ -106,24 +121,88 @@ pub fn header(r: &Results, version: &str, date: &str) -> String {
          Hermite elements with consistent mass, solved in O(N) with a banded factorization. It \
          then integrates the finite motion after the event — the FE equations of motion with \
          Karnopp stick–slip joint friction and Rayleigh damping of the link — with \
-         Dormand–Prince Runge–Kutta methods and event location. Every number and figure on \
+         Dormand–Prince Runge–Kutta methods and event location or, for the linear model with \
+         a free hub, with flexarm's exact propagator: the closed-form solution of the then \
+         piecewise linear time-invariant equations between located joint-mode switches, \
+         without time steps or tolerances. On this page: {}. Every number and figure on \
          this page was computed by <code>flexarm report</code> from the built-in paper \
-         scenario (<code>scenarios/paper-capture.toml</code>; Section 8 also from \
+         scenario (<code>scenarios/paper-capture.toml</code>; Section {} also from \
          <code>scenarios/kane-spin-up.toml</code>) when the page was generated.</p>\n",
+        integrator_use_text(r),
+        number("model-choice")
     );
     if r.quick {
         let _ = writeln!(
             body,
             "<p class=\"warning\">Quick mode (<code>--quick</code>): the finite-motion runs of \
              the paper scenario stop at {} s instead of {} s, so Fig. 3 and the settle times \
-             do not cover the paper's 10 s. Run <code>flexarm report</code> without \
+             do not cover the paper's 10 s (the mesh study of Section {} runs the whole {} s, \
+             on N ≤ {} elements only). Run <code>flexarm report</code> without \
              <code>--quick</code> for the full figures.</p>",
             short(QUICK_DURATION, 3),
-            short(r.scenario.motion.settings.duration, 3)
+            short(r.scenario.motion.settings.duration, 3),
+            number("mesh-convergence"),
+            short(r.mesh.duration, 3),
+            r.mesh.counts.last().copied().unwrap_or(0)
         );
     }
     out.push_str(&section(SECTIONS[0].0, &heading(0), &body));
     out
+}
+
+/// The finite-motion runs each section shows, by section id.
+fn runs_by_section(r: &Results) -> [(&'static str, Vec<&Run>); 4] {
+    let mesh = r.mesh.runs.iter().flat_map(|(_, runs)| runs).collect();
+    let models = std::iter::once(r.default_run())
+        .chain(&r.models)
+        .chain(&r.kane_runs)
+        .collect();
+    [
+        ("finite-motion", r.variants.iter().collect()),
+        ("mesh-convergence", mesh),
+        ("diagnostics", r.variants.iter().collect()),
+        ("model-choice", models),
+    ]
+}
+
+/// "Section 7", "Sections 6 and 8", "Sections 6, 8 and 9".
+fn section_list(numbers: &[usize]) -> String {
+    let n: Vec<String> = numbers.iter().map(usize::to_string).collect();
+    match n.as_slice() {
+        [] => String::new(),
+        [one] => format!("Section {one}"),
+        [init @ .., last] => format!("Sections {} and {last}", init.join(", ")),
+    }
+}
+
+/// Which method computed the runs of which sections, from the runs' summaries: "DOP853
+/// in Sections 6, 8 and 9, the exact propagator in Section 7".
+fn integrator_use_text(r: &Results) -> String {
+    let mut used: Vec<(&'static str, Vec<usize>)> = Vec::new();
+    for (id, runs) in runs_by_section(r) {
+        let n = number(id);
+        for run in runs {
+            let name = run.run.summary.integrator;
+            match used.iter_mut().find(|(m, _)| *m == name) {
+                Some((_, numbers)) if numbers.contains(&n) => {}
+                Some((_, numbers)) => numbers.push(n),
+                None => used.push((name, vec![n])),
+            }
+        }
+    }
+    used.iter_mut()
+        .for_each(|(_, numbers)| numbers.sort_unstable());
+    used.iter()
+        .map(|(name, numbers)| {
+            let method = match *name {
+                "exact" => "the exact propagator",
+                "dopri5" => "DOPRI5",
+                _ => "DOP853",
+            };
+            format!("{method} in {}", section_list(numbers))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// One parameter row: quantity, symbol, value, unit, note.
@@ -207,7 +286,15 @@ pub fn parameters(r: &Results) -> String {
             "",
             "Dormand–Prince 5(4) and 8(5,3)".into(),
             "",
-            "which for which run is not stated",
+            &format!(
+                "which for which run is not stated. On this page: {}{}",
+                integrator_use_text(r),
+                if integrator_use_text(r).contains("exact") {
+                    " (the exact propagator is flexarm's, not the paper's)"
+                } else {
+                    ""
+                }
+            ),
         ),
         param(
             "detachment friction coefficient",
@@ -280,12 +367,15 @@ pub fn parameters(r: &Results) -> String {
         &derived,
     ));
 
-    body.push_str(
+    let _ = writeln!(
+        body,
         "<h3>Assumed, not given in the paper <span class=\"badge\">assumed</span></h3>\n\
          <p>The paper refers to its Refs. [3, 13] for the parameters of the finite motion \
          (“estimated joint friction coefficients, etc.”) and does not print them. The values \
-         below are flexarm's choices; the finite-motion results of Sections 6–8 depend on \
-         them.</p>\n",
+         below are flexarm's choices; the finite-motion results of Sections {}–{} depend on \
+         them.</p>",
+        number("finite-motion"),
+        number("model-choice")
     );
     let badge = "<span class=\"badge\">assumed</span>";
     let mut assumed: Vec<Vec<String>> = Vec::new();
@@ -389,7 +479,10 @@ pub fn parameters(r: &Results) -> String {
     row(
         "kinetic-energy model",
         esc(model),
-        "the three models are compared in Section 8".into(),
+        format!(
+            "the three models are compared in Section {}",
+            number("model-choice")
+        ),
     );
     let initial = match settings.initial_state {
         InitialState::Continuous => {
@@ -407,7 +500,10 @@ pub fn parameters(r: &Results) -> String {
     row(
         "initial state of the finite motion",
         initial.into(),
-        String::new(),
+        format!(
+            "Section {} compares the three initial states",
+            number("mesh-convergence")
+        ),
     );
     let st = &s.problem.state;
     row(
@@ -905,12 +1001,524 @@ pub fn finite_motion(r: &Results) -> Result<String> {
         "<p class=\"note\">Settle time: when the joint sticks for the rest of the run (– if it \
          is moving at the end). Wall time of each run while the {} runs of this report share \
          {} threads.</p>",
-        r.variants.len() + r.models.len() + r.kane_runs.len(),
+        r.variants.len()
+            + r.models.len()
+            + r.kane_runs.len()
+            + r.mesh
+                .runs
+                .iter()
+                .map(|(_, runs)| runs.len())
+                .sum::<usize>(),
         r.threads
     );
     body.push_str(&failure_note(&r.variants.iter().collect::<Vec<_>>()));
     body.push_str(&comparison(r));
     Ok(section(SECTIONS[5].0, &heading(5), &body))
+}
+
+/// A quantity followed by the mesh study: name, value of a run, digits in the table.
+type MeshQuantity = (&'static str, fn(&Summary) -> Option<f64>, usize);
+
+/// The quantities of the mesh study: final joint angle (rad), settle time (s), peak tip
+/// deflection (mm).
+const MESH_QUANTITIES: [MeshQuantity; 3] = [
+    ("final joint angle", |s| Some(s.final_joint_angle), 10),
+    ("settle time", |s| s.settle_time, 8),
+    (
+        "peak tip deflection",
+        |s| Some(1e3 * s.peak_tip_deflection),
+        8,
+    ),
+];
+
+/// Successive differences smaller than this, relative to the value, are at the
+/// propagator's round-off and event-location resolution: no order is computed from them.
+const ORDER_FLOOR: f64 = 1e-11;
+
+/// Initial states whose every entry agrees to this (relative) are reported as one.
+const IDENTICAL: f64 = 1e-9;
+
+/// A relative difference from the finest mesh that counts as converged for the verdict
+/// on the paper's "5–10 elements" (1 %).
+const SUFFICIENT: f64 = 0.01;
+
+/// Values of one initial state: per quantity of [`MESH_QUANTITIES`], per element count.
+type MeshValues = Vec<Vec<Option<f64>>>;
+
+/// Whether a column converges monotonically: all successive differences of one sign,
+/// above round-off and decreasing in magnitude.
+fn monotone(x: &[Option<f64>]) -> bool {
+    let Some(x) = x.iter().copied().collect::<Option<Vec<f64>>>() else {
+        return false;
+    };
+    let d: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+    let scale = x.last().map_or(0.0, |v| v.abs());
+    !d.is_empty()
+        && d.iter()
+            .all(|v| v.abs() > ORDER_FLOOR * scale && v.signum() == d[0].signum())
+        && d.windows(2).all(|w| w[1].abs() < w[0].abs())
+}
+
+/// The observed orders of a column, from the third count on: p of x_N − x_∞ ∝ N^(−p) from
+/// the last three values, when the whole column converges monotonically.
+fn mesh_orders(n: &[usize], x: &[Option<f64>]) -> Vec<Option<f64>> {
+    let converging = monotone(x);
+    (0..n.len())
+        .map(|i| {
+            if !converging || i < 2 {
+                return None;
+            }
+            order_from_three([n[i - 2], n[i - 1], n[i]], [x[i - 2]?, x[i - 1]?, x[i]?])
+        })
+        .collect()
+}
+
+/// The mesh study in numbers, per initial state.
+fn mesh_values(r: &Results) -> Vec<(InitialState, MeshValues)> {
+    r.mesh
+        .runs
+        .iter()
+        .map(|(state, runs)| {
+            let values = MESH_QUANTITIES
+                .iter()
+                .map(|(_, get, _)| runs.iter().map(|run| get(&run.run.summary)).collect())
+                .collect();
+            (*state, values)
+        })
+        .collect()
+}
+
+/// |x_N − x_finest| / |x_finest| of one quantity (None if a value is missing).
+fn mesh_relative(counts: &[usize], x: &[Option<f64>], elements: usize) -> Option<f64> {
+    let i = counts.iter().position(|&n| n == elements)?;
+    Some(relative(x[i]?, (*x.last()?)?))
+}
+
+/// The largest relative difference between two initial states' entries (None if one
+/// has a value where the other has none).
+fn mesh_distance(a: &MeshValues, b: &MeshValues) -> Option<f64> {
+    let mut worst: f64 = 0.0;
+    for (qa, qb) in a.iter().zip(b) {
+        for (x, y) in qa.iter().zip(qb) {
+            match (x, y) {
+                (Some(x), Some(y)) => worst = worst.max(relative(*x, *y)),
+                (None, None) => {}
+                _ => return None,
+            }
+        }
+    }
+    Some(worst)
+}
+
+/// 7. The finite motion on successively finer meshes, for each initial state.
+pub fn mesh_convergence(r: &Results) -> String {
+    let study = &r.mesh;
+    let counts = &study.counts;
+    let finest = counts.last().copied().unwrap_or(0);
+    let counts_text: Vec<String> = counts.iter().map(usize::to_string).collect();
+    let used_by_default = |state: InitialState| {
+        if r.scenario.motion.settings.initial_state == state {
+            format!(
+                ", and that of the runs of Section {}",
+                number("finite-motion")
+            )
+        } else {
+            String::new()
+        }
+    };
+    let mut body = format!(
+        "<p>The paper used ten elements and states that “5–10 elements is sufficient” for the \
+         finite motion. Here the paper scenario (friction and damping as in Section {}, {} s) \
+         runs on N = {} elements with each of the three initial states of the finite motion: \
+         <b>continuous</b>, the analytical post-event velocities interpolated onto the mesh \
+         (the paper's choice{}); <b>finite_element</b>, the FE impulsive solution on the same \
+         mesh{}; <b>projected</b>, the analytical velocities projected onto the mesh in the \
+         kinetic-energy norm{}. All runs use the exact \
+         propagator (<code>integrator = \"exact\"</code>), so the differences are those of \
+         the discretization in space alone, free of time-stepping error. Δ is the difference \
+         to the finest mesh, N = {finest}, with the same initial state; the order is the \
+         observed p of x<sub>N</sub> − x<sub>∞</sub> ∝ N<sup>−p</sup> from the row and the \
+         two coarser meshes, given where the column converges monotonically.</p>\n",
+        number("parameters"),
+        short(study.duration, 4),
+        counts_text.join(", "),
+        used_by_default(InitialState::Continuous),
+        used_by_default(InitialState::FiniteElement),
+        used_by_default(InitialState::Projected),
+    );
+    let values = mesh_values(r);
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for ((state, runs), (_, per_quantity)) in study.runs.iter().zip(&values) {
+        let orders: Vec<Vec<Option<f64>>> = per_quantity
+            .iter()
+            .map(|x| mesh_orders(counts, x))
+            .collect();
+        for (i, run) in runs.iter().enumerate() {
+            let mut row = vec![
+                initial_state_name(*state).to_string(),
+                run.run.summary.elements.to_string(),
+            ];
+            for (((_, _, digits), x), p) in MESH_QUANTITIES.iter().zip(per_quantity).zip(&orders) {
+                let last = x.last().copied().flatten();
+                row.push(x[i].map_or("–".into(), |v| num(v, *digits)));
+                row.push(match (x[i], last) {
+                    (Some(v), Some(f)) if i + 1 < x.len() => num(v - f, 3),
+                    _ => "–".into(),
+                });
+                row.push(p[i].map_or("–".into(), |p| num(p, 3)));
+            }
+            rows.push(row);
+        }
+    }
+    let delta = format!("Δ vs N = {finest}");
+    body.push_str(&table(
+        &[
+            "initial state",
+            "N",
+            "final joint angle q<sub>1</sub> (rad)",
+            &delta,
+            "order",
+            "settle time (s)",
+            &delta,
+            "order",
+            "peak tip deflection (mm)",
+            &delta,
+            "order",
+        ],
+        &rows,
+    ));
+    let walls: Vec<String> = counts
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            let wall = study
+                .runs
+                .iter()
+                .filter_map(|(_, runs)| runs.get(i))
+                .map(|run| run.wall)
+                .fold(0.0, f64::max);
+            format!("N = {n}: {} s", num(wall, 2))
+        })
+        .collect();
+    let _ = writeln!(
+        body,
+        "<p class=\"note\">Settle time: when the joint sticks for the rest of the run (– if it \
+         is moving at the end). Peak tip deflection: the largest |q<sub>6</sub>| of the \
+         samples at {} samples/s. Longest wall time of one run at each N, sharing {} threads \
+         with the rest of the report: {}.</p>",
+        short(r.scenario.motion.settings.sample_rate, 6),
+        r.threads,
+        walls.join(", ")
+    );
+    body.push_str(&failure_note(
+        &study
+            .runs
+            .iter()
+            .flat_map(|(_, runs)| runs)
+            .collect::<Vec<_>>(),
+    ));
+    body.push_str(&mesh_interpretation(r, &values));
+    section(SECTIONS[6].0, &heading(6), &body)
+}
+
+/// Initial states with the same results, reported together.
+struct MeshGroup<'a> {
+    /// "finite_element and projected".
+    name: String,
+    /// Whether the paper's choice is among them.
+    paper: bool,
+    /// Their values (those of the first).
+    x: &'a MeshValues,
+    /// The largest relative difference between the members.
+    spread: f64,
+    /// Members.
+    size: usize,
+}
+
+/// "a", "a and b", "a, b and c".
+fn and_list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// What the mesh study shows, in words from the numbers.
+fn mesh_interpretation(r: &Results, values: &[(InitialState, MeshValues)]) -> String {
+    let counts = &r.mesh.counts;
+    let paper_n = r.scenario.elements;
+    let (Some(&coarsest), Some(&finest)) = (counts.first(), counts.last()) else {
+        return String::new();
+    };
+    let Some(paper_i) = counts.iter().position(|&n| n == paper_n) else {
+        return String::new();
+    };
+    if paper_n == finest {
+        return String::new();
+    }
+    // Group the initial states whose entries agree.
+    let mut groups: Vec<(Vec<InitialState>, &MeshValues, f64)> = Vec::new();
+    for (state, x) in values {
+        let close = groups.iter_mut().find_map(|g| {
+            mesh_distance(g.1, x)
+                .filter(|&d| d < IDENTICAL)
+                .map(|d| (g, d))
+        });
+        match close {
+            Some((g, d)) => {
+                g.0.push(*state);
+                g.2 = g.2.max(d);
+            }
+            None => groups.push((vec![*state], x, 0.0)),
+        }
+    }
+    let groups: Vec<MeshGroup> = groups
+        .into_iter()
+        .map(|(states, x, spread)| {
+            let names: Vec<String> = states
+                .iter()
+                .map(|s| format!("<b>{}</b>", initial_state_name(*s)))
+                .collect();
+            MeshGroup {
+                name: and_list(&names),
+                paper: states.contains(&InitialState::Continuous),
+                x,
+                spread,
+                size: states.len(),
+            }
+        })
+        .collect();
+    let angle = |g: &MeshGroup, i: usize| g.x[0][i];
+    let angle_error = |g: &MeshGroup, i: usize| -> f64 {
+        match (angle(g, i), angle(g, counts.len() - 1)) {
+            (Some(x), Some(f)) => (x - f).abs(),
+            _ => f64::NAN,
+        }
+    };
+    let order = |g: &MeshGroup| mesh_orders(counts, &g.x[0]).last().copied().flatten();
+    let mut ranked: Vec<&MeshGroup> = groups.iter().collect();
+    ranked.sort_by(|a, b| angle_error(a, paper_i).total_cmp(&angle_error(b, paper_i)));
+
+    let mut out = String::from("<p>");
+    let described: Vec<String> = ranked
+        .iter()
+        .map(|g| {
+            format!(
+                "{} rad for {}{}",
+                sci(angle_error(g, paper_i), 2),
+                g.name,
+                order(g).map_or(String::new(), |p| format!(" (order {})", num(p, 2)))
+            )
+        })
+        .collect();
+    if let (Some(best), [first, rest @ ..]) = (ranked.first(), described.as_slice()) {
+        let _ = write!(
+            out,
+            "At the paper's N = {paper_n} the final joint angle differs from its N = {finest} \
+             value by {first}{}{}: {} {} fastest. ",
+            if rest.is_empty() { "" } else { ", against " },
+            and_list(rest),
+            best.name,
+            if best.size > 1 {
+                "converge"
+            } else {
+                "converges"
+            }
+        );
+    }
+    for g in groups.iter().filter(|g| g.size > 1) {
+        let agreement = if g.spread == 0.0 {
+            "agree exactly".to_string()
+        } else {
+            format!("agree to {} relative", sci(g.spread, 1))
+        };
+        let _ = write!(
+            out,
+            "The runs from {} {agreement} in every entry: for a capture, the kinetic-energy \
+             projection of the analytical post-event velocities is the FE impulsive solution, \
+             since both balance the event's momentum against every FE virtual velocity. ",
+            g.name
+        );
+    }
+    // The interpolated initial state's excess angular momentum, when it converges slowest.
+    if let (Some(slowest), Some((_, runs))) = (
+        ranked.last(),
+        r.mesh
+            .runs
+            .iter()
+            .find(|(state, _)| *state == InitialState::Continuous),
+    ) {
+        let h_plus = r.events.continuous.angular_momentum_after;
+        let excess = |run: Option<&Run>| {
+            run.map_or(f64::NAN, |run| {
+                100.0 * (run.run.summary.initial_angular_momentum / h_plus - 1.0)
+            })
+        };
+        if slowest.paper && ranked.len() > 1 {
+            let _ = write!(
+                out,
+                "The continuous initial state lags because interpolation spreads the tip's \
+                 velocity jump over the last element: its H(0) exceeds the event's H<sup>+</sup> \
+                 by {} % at N = {coarsest} and {} % at N = {finest}.",
+                short(excess(runs.first()), 2),
+                short(excess(runs.last()), 2)
+            );
+        }
+    }
+    out.push_str("</p>\n<p>");
+
+    // Against the paper's claim: the relative differences from the finest mesh.
+    let worst = |g: &MeshGroup, n: usize| {
+        g.x.iter()
+            .filter_map(|q| mesh_relative(counts, q, n))
+            .fold(0.0, f64::max)
+    };
+    let percent = |e: f64| format!("{} %", sci(100.0 * e, 2));
+    let mut parts: Vec<String> = Vec::new();
+    for g in &groups {
+        if g.paper {
+            let at = |n: usize| -> Vec<String> {
+                MESH_QUANTITIES
+                    .iter()
+                    .zip(g.x)
+                    .map(|((name, _, _), q)| {
+                        format!(
+                            "{} in the {name}",
+                            mesh_relative(counts, q, n).map_or("–".into(), percent)
+                        )
+                    })
+                    .collect()
+            };
+            parts.push(format!(
+                "for the paper's {} initial state by {} (N = {coarsest}: {})",
+                g.name,
+                and_list(&at(paper_n)),
+                at(coarsest)
+                    .iter()
+                    .map(|s| s.split(" in the ").next().unwrap_or(s).to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        } else {
+            parts.push(format!(
+                "for {} by at most {} (N = {coarsest}: {})",
+                g.name,
+                percent(worst(g, paper_n)),
+                percent(worst(g, coarsest))
+            ));
+        }
+    }
+    let _ = write!(
+        out,
+        "Relative to N = {finest}, N = {paper_n} differs {}. ",
+        and_list(&parts)
+    );
+    let threshold = format!("{} %", short(100.0 * SUFFICIENT, 2));
+    let names = |pick: &dyn Fn(&MeshGroup) -> bool| -> Vec<String> {
+        groups
+            .iter()
+            .filter(|g| pick(g))
+            .map(|g| {
+                let tag = if g.paper { " (the paper's choice)" } else { "" };
+                format!("{}{tag}", g.name)
+            })
+            .collect()
+    };
+    let holds = names(&|g| worst(g, coarsest) < SUFFICIENT && worst(g, paper_n) < SUFFICIENT);
+    let at_paper_only =
+        names(&|g| worst(g, coarsest) >= SUFFICIENT && worst(g, paper_n) < SUFFICIENT);
+    let fails = names(&|g| worst(g, paper_n) >= SUFFICIENT);
+    let mut verdict: Vec<String> = Vec::new();
+    if !holds.is_empty() {
+        verdict.push(format!("holds for {}", and_list(&holds)));
+    }
+    if !at_paper_only.is_empty() {
+        verdict.push(format!(
+            "holds at {paper_n} elements but not at {coarsest} for {}",
+            and_list(&at_paper_only)
+        ));
+    }
+    if !fails.is_empty() {
+        verdict.push(format!(
+            "does not hold for {}, which needs more than {paper_n} elements",
+            and_list(&fails)
+        ));
+    }
+    let _ = write!(
+        out,
+        "To {threshold} in all three quantities, the paper's “5–10 elements is sufficient” {}.",
+        verdict.join("; it ")
+    );
+    // One limit for all: the spread of the finest values and of the Richardson estimates.
+    let extrapolated: Option<Vec<f64>> = groups
+        .iter()
+        .map(|g| {
+            let k = counts.len();
+            if k < 3 || !monotone(&g.x[0]) {
+                return None;
+            }
+            flexarm::impulse::convergence::richardson(
+                [counts[k - 3], counts[k - 2], counts[k - 1]],
+                [g.x[0][k - 3]?, g.x[0][k - 2]?, g.x[0][k - 1]?],
+            )
+        })
+        .collect();
+    let spread = |v: &[f64]| {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            });
+        hi - lo
+    };
+    let finest_angles: Option<Vec<f64>> =
+        groups.iter().map(|g| angle(g, counts.len() - 1)).collect();
+    let slowest = ranked
+        .last()
+        .and_then(|g| groups.iter().position(|h| std::ptr::eq(h, *g)));
+    if let (Some(e), Some(f), Some(slow)) = (extrapolated, finest_angles, slowest) {
+        if groups.len() > 1 {
+            let (slowest, slow_est) = (&groups[slow], e[slow]);
+            let _ = write!(
+                out,
+                " At N = {finest} the initial states still differ by {} rad in the final joint \
+                 angle; Richardson extrapolation from the last three meshes brings them to \
+                 within {} rad of each other, so they approach one limit, and Δ understates the \
+                 error of {}: at N = {paper_n} it is {} rad from its extrapolated value.",
+                sci(spread(&f), 2),
+                sci(spread(&e), 2),
+                slowest.name,
+                sci(
+                    (angle(slowest, paper_i).unwrap_or(f64::NAN) - slow_est).abs(),
+                    2
+                )
+            );
+        }
+    }
+    out.push_str("</p>\n");
+    // The continuous run at the paper's N is the default run (a), by another integrator.
+    let a = r.default_run();
+    // Same duration (not shortened by --quick), same initial state.
+    let comparable = !r.quick
+        && r.scenario.motion.settings.initial_state == InitialState::Continuous
+        && a.run.summary.integrator != "exact";
+    let continuous = values
+        .iter()
+        .find(|(state, _)| *state == InitialState::Continuous)
+        .and_then(|(_, x)| x[0][paper_i]);
+    if let (true, Some(x)) = (comparable, continuous) {
+        let _ = writeln!(
+            out,
+            "<p class=\"note\">The continuous N = {paper_n} run is the default run (a) of \
+             Section {}, computed by the exact propagator instead of {}: their final joint \
+             angles differ by {} rad.</p>",
+            number("finite-motion"),
+            a.run.summary.integrator.to_uppercase(),
+            sci((x - a.run.summary.final_joint_angle).abs(), 2)
+        );
+    }
+    out
 }
 
 /// Half the peak-to-peak tip deflection over the last fifth of `[0, end]`, m.
@@ -1048,7 +1656,7 @@ fn pair(v: [f64; 2], digits: usize) -> String {
     format!("({}, {})", num(v[0], digits), num(v[1], digits))
 }
 
-/// 7. Energy, balances and the event's before/after.
+/// 8. Energy, balances and the event's before/after.
 pub fn diagnostics(r: &Results) -> Result<String> {
     let run = r.default_run();
     let samples = &run.run.samples;
@@ -1153,7 +1761,8 @@ pub fn diagnostics(r: &Results) -> Result<String> {
          last element (ẇ<sup>+</sup> ramps from 0 to q̇<sub>6</sub><sup>+</sup>), where the \
          continuous solution confines it to the tip. The FE impulsive solution on the same \
          mesh (<code>initial_state = \"finite_element\"</code>) starts from the FE column's \
-         T<sup>+</sup> and H<sup>+</sup> instead.</p>",
+         T<sup>+</sup> and H<sup>+</sup> instead; Section {} shows what the choice does to \
+         the convergence in N.</p>",
         r.scenario.elements,
         num(e0, 6),
         short(100.0 * (e0 / t_plus - 1.0), 3),
@@ -1161,6 +1770,7 @@ pub fn diagnostics(r: &Results) -> Result<String> {
         num(h0, 6).replace('-', "−"),
         short(100.0 * (h0 / h_plus - 1.0), 3),
         num(h_plus, 6).replace('-', "−"),
+        number("mesh-convergence"),
     );
     body.push_str("<h3>The impulsive event</h3>\n");
     let e = &r.events;
@@ -1242,10 +1852,10 @@ pub fn diagnostics(r: &Results) -> Result<String> {
         minus(num(eq27, 10)),
         minus(num(d.tip_rate, 10)),
     );
-    Ok(section(SECTIONS[6].0, &heading(6), &body))
+    Ok(section(SECTIONS[7].0, &heading(7), &body))
 }
 
-/// 8. The three kinetic-energy models, and the spin-up benchmark.
+/// 9. The three kinetic-energy models, and the spin-up benchmark.
 pub fn model_choice(r: &Results) -> Result<String> {
     let mut body = String::from(
         "<p>The equations of finite motion depend on how much of the kinetic energy's \
@@ -1421,7 +2031,7 @@ pub fn model_choice(r: &Results) -> Result<String> {
         };
         let _ = writeln!(body, "<p>{verdict}</p>");
     }
-    Ok(section(SECTIONS[7].0, &heading(7), &body))
+    Ok(section(SECTIONS[8].0, &heading(8), &body))
 }
 
 /// The footer: how the page was made.
@@ -1432,4 +2042,39 @@ pub fn footer(r: &Results, version: &str) -> String {
         if r.quick { " --quick" } else { "" },
         esc(version)
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orders_only_for_monotone_columns() {
+        let n = [5, 10, 20, 40];
+        // x_N = 1 + N^-2: order 2 from every three successive values.
+        let x: Vec<Option<f64>> = n.iter().map(|&n| Some(1.0 + (n as f64).powi(-2))).collect();
+        let p = mesh_orders(&n, &x);
+        assert!(p[0].is_none() && p[1].is_none());
+        for q in &p[2..] {
+            assert!((q.unwrap() - 2.0).abs() < 1e-9, "{q:?}");
+        }
+        // A sign change anywhere in the column: no order at all.
+        let mut y = x.clone();
+        y[3] = Some(1.0 + 1.2 * 20f64.powi(-2));
+        assert!(mesh_orders(&n, &y).iter().all(Option::is_none));
+        // A missing value (no settle time) or differences at round-off: none either.
+        let mut z = x.clone();
+        z[0] = None;
+        assert!(mesh_orders(&n, &z).iter().all(Option::is_none));
+        let flat = vec![Some(1.0); 4];
+        assert!(mesh_orders(&n, &flat).iter().all(Option::is_none));
+    }
+
+    #[test]
+    fn lists_read_as_prose() {
+        assert_eq!(section_list(&[7]), "Section 7");
+        assert_eq!(section_list(&[6, 8, 9]), "Sections 6, 8 and 9");
+        assert_eq!(and_list(&["a".into(), "b".into()]), "a and b");
+        assert_eq!(number("mesh-convergence"), 7);
+    }
 }
