@@ -370,7 +370,7 @@ fn the_integrator_option_overrides_the_file_and_summary_json_records_the_method(
         "short",
         &[
             ("duration = 10.0 ", "duration = 0.2 "),
-            ("integrator = \"dop853\"", "integrator = \"dopri5\""),
+            ("integrator = \"auto\"", "integrator = \"dopri5\""),
         ],
     );
     let kane = dir.join("kane.toml");
@@ -451,7 +451,7 @@ fn exact_where_it_cannot_serve_exits_2_naming_the_key_or_the_option() {
         &dir,
         "paper-exact",
         &[
-            ("integrator = \"dop853\"", "integrator = \"exact\""),
+            ("integrator = \"auto\"", "integrator = \"exact\""),
             ("model = \"linear\"", "model = \"paper\""),
         ],
     );

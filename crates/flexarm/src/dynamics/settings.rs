@@ -11,8 +11,10 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum InitialState {
     /// The analytical post-event velocities interpolated onto the nodes (the paper's
-    /// choice): q̇1⁺, ẇ⁺(x_j), ẇ⁺'(x_j) at interior nodes, and q̇6⁺ at the tip node.
-    #[default]
+    /// choice): q̇1⁺, ẇ⁺(x_j), ẇ⁺'(x_j) at interior nodes, and q̇6⁺ at the tip node. Its
+    /// finite motion converges only at first order in N (the tip's velocity jump spread
+    /// over the last element adds angular momentum: +0.75 % at 40 elements in the paper's
+    /// capture; its final joint angle is 4 % off at 10 elements — the report's Section 7).
     Continuous,
     /// The FE impulsive solution with the same mesh.
     FiniteElement,
@@ -20,6 +22,9 @@ pub enum InitialState {
     /// kinetic-energy norm ([`super::ArmEquations::project_velocities`]): the angular
     /// momentum of the event carries over exactly, which interpolation does not (the tip's
     /// velocity jump spread over the last element adds its mass's momentum).
+    /// The default: its finite motion converges at order ≈ 4 in N (0.012 % at 10 elements
+    /// in the paper's capture, where it equals the FE impulsive solution).
+    #[default]
     Projected,
 }
 
@@ -88,7 +93,7 @@ pub struct SimulationSettings {
     pub atol: f64,
     /// Kinetic-energy model. Default `linear`.
     pub model: Model,
-    /// Initial velocities. Default `continuous`.
+    /// Initial velocities. Default `projected` (the paper's scenario states `continuous`).
     pub initial_state: InitialState,
     /// Largest step, s (None: the whole span).
     pub max_step: Option<f64>,
@@ -103,7 +108,7 @@ impl Default for SimulationSettings {
             rtol: 1e-8,
             atol: 1e-10,
             model: Model::Linear,
-            initial_state: InitialState::Continuous,
+            initial_state: InitialState::Projected,
             max_step: None,
         }
     }

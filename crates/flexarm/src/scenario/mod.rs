@@ -36,7 +36,7 @@
 //! | `simulation.integrator` | – | "auto", "exact", "dopri5", "dop853"; "exact" needs `model = "linear"` and a free hub ([`FiniteMotion::exact_unsupported`]) | "auto": exact where the scenario allows it, else DOP853 |
 //! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6]; the explicit integrators' error control, ignored by exact | 1e-8, 1e-10 |
 //! | `simulation.model` | – | "linear", "paper", "stiffened" | "linear" |
-//! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "continuous" |
+//! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "projected" (the finite motion converges at order ≈ 4 in N; "continuous", the paper's choice, at order 1) |
 //! | `simulation.max_step` | s | > 0 | the whole span |
 //! | `friction.coulomb_torque` | N m | ≥ 0 | required in `[friction]` |
 //! | `friction.static_torque` | N m | ≥ coulomb_torque | coulomb_torque |
@@ -431,7 +431,7 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
         },
         initial_state: match s.choice_or(
             "initial_state",
-            "continuous",
+            "projected",
             &["continuous", "finite_element", "projected"],
         )? {
             "finite_element" => InitialState::FiniteElement,
@@ -545,7 +545,7 @@ mod tests {
     fn exact_integration_is_refused_where_it_cannot_serve() {
         let text = |integrator: &str, model: &str, hub: &str| {
             with((
-                "integrator = \"dop853\"",
+                "integrator = \"auto\"",
                 &format!("integrator = \"{integrator}\""),
             ))
             .replace("model = \"linear\"", &format!("model = \"{model}\""))
@@ -582,7 +582,7 @@ mod tests {
             }
         }
         // Without the key: auto.
-        let s = Scenario::from_toml_str(&with(("integrator = \"dop853\"", "")), "x.toml").unwrap();
+        let s = Scenario::from_toml_str(&with(("integrator = \"auto\"", "")), "x.toml").unwrap();
         assert_eq!(s.motion.settings.integrator, Integrator::Auto);
     }
 }

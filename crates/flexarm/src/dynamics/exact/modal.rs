@@ -133,7 +133,7 @@ impl Basis {
         let mesh = *eq.mesh();
         let m0 = eq.base_mass();
         // Columns of B: the shapes in the paper's coordinates.
-        let rel: Vec<Vec<f64>> = shapes
+        let mut rel: Vec<Vec<f64>> = shapes
             .iter()
             .map(|s| {
                 if rigid {
@@ -143,6 +143,13 @@ impl Basis {
                 }
             })
             .collect();
+        if rigid {
+            // The rigid rotation does not deform the link: its relative elastic part is
+            // zero exactly (x_j/√J₀ − x_j·(1/√J₀) would leave round-off, and with it a
+            // spurious damping coupling of the hub rate; regression test
+            // `tests/regression_exact_rigid_rotation_rounding.rs`).
+            rel[0][1..].fill(0.0);
+        }
         let mut to_q = vec![0.0; n * k];
         for (j, col) in rel.iter().enumerate() {
             for i in 0..n {
