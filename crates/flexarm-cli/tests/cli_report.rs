@@ -199,7 +199,7 @@ fn the_other_sections_carry_their_numbers() {
         "0.005 N m s/rad",
         "0.001 rad/s",
         "α = 0.2 1/s",
-        "rtol = 1×10<sup>−8</sup>",
+        "rtol and atol are not used",
         "linear: the constant mass matrix",
         "interpolated onto the",
         "at rest, undeformed",
@@ -309,8 +309,9 @@ fn the_finite_motion_converges_in_n_for_every_initial_state() {
         "which initial state converges fastest"
     );
     assert!(m.contains("Relative to N = 20, N = 10 differs"));
-    // The integrators: the mesh study by the exact propagator, the rest by DOP853.
-    let used = "DOP853 in Sections 6, 8 and 9, the exact propagator in Section 7";
+    // The integrators: the paper scenario's runs and the mesh study by the exact
+    // propagator (integrator = "auto"), the nonlinear models of Section 9 by DOP853.
+    let used = "the exact propagator in Sections 6, 7, 8 and 9, DOP853 in Section 9";
     assert!(section(html, "about").contains(used));
     assert!(section(html, "parameters").contains(used));
 }
