@@ -157,7 +157,7 @@ fn a_short_run_writes_the_documented_csv_summary_and_plots() {
         "final joint angle",
         "peak tip deflection",
         "settle time",
-        "accepted steps",
+        "exact propagation",
         "wall time",
         "trajectory.csv",
     ] {
@@ -185,9 +185,13 @@ fn a_short_run_writes_the_documented_csv_summary_and_plots() {
     assert!((rows[0][13] - 0.725).abs() < 1e-12);
 
     let s = read_summary(&out_dir);
-    assert!(number(&s, "accepted_steps") > 0.0, "{s}");
-    assert!(number(&s, "rejected_steps") >= 0.0);
-    assert!(number(&s, "rhs_evaluations") > number(&s, "accepted_steps"));
+    // The paper scenario runs exactly (integrator = "auto"): phases, no steps.
+    assert_eq!(s["integrator"], "exact", "{s}");
+    assert!(
+        number(&s, "phases") >= 1.0 && number(&s, "accepted_steps") < 0.5,
+        "{s}"
+    );
+    assert!((number(&s, "phases") - number(&s, "events") - 1.0).abs() < 0.5);
     assert!(number(&s, "wall_time_s") > 0.0);
     assert!(number(&s, "command_wall_time_s") >= number(&s, "wall_time_s"));
     let peak = number(&s, "peak_tip_deflection");
