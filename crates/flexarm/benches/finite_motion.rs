@@ -2,11 +2,11 @@
 //!
 //! * `rhs/N` — one evaluation of the equations of motion (accelerations of all
 //!   2N + 1 coordinates), for N = 10 … 1000: O(N);
-//! * `paper_experiment_10s` — the default scenario (10 elements, 10 s, DOP853, friction
-//!   and damping on), the run `flexarm simulate` does;
+//! * `paper_experiment_10s` — the paper's scenario (10 elements, 10 s, friction and
+//!   damping on) with DOP853 (the baseline of the ratios);
 //! * `paper_experiment_10s_dopri5` — the same with DOPRI5;
-//! * `paper_experiment_10s_exact` — the same with the exact propagator (the baseline of
-//!   the ratio is `paper_experiment_10s`, run in the same invocation);
+//! * `paper_experiment_10s_exact` — the same with the exact propagator (what `flexarm
+//!   simulate` does: `integrator = "auto"`);
 //! * `free_undamped_10s/{exact,dop853}` — the frictionless, undamped run (no control) with
 //!   the exact propagator and with DOP853 at rtol 1e-10, atol 1e-12.
 //!
@@ -45,7 +45,8 @@ fn rhs(b: Bencher, n: usize) {
 
 #[divan::bench(sample_count = 5)]
 fn paper_experiment_10s(b: Bencher) {
-    let s = Scenario::paper();
+    let mut s = Scenario::paper();
+    s.motion.settings.integrator = Integrator::Dop853;
     b.bench(|| {
         simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
             .unwrap()
