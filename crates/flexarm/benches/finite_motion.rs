@@ -21,6 +21,14 @@ fn main() {
     divan::main();
 }
 
+/// One whole finite-motion run of `s`; its final joint angle (rad).
+fn final_joint_angle(s: &Scenario) -> f64 {
+    simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
+        .unwrap()
+        .summary
+        .final_joint_angle
+}
+
 #[divan::bench(args = [10, 30, 100, 300, 1000])]
 fn rhs(b: Bencher, n: usize) {
     let damping = Some(Damping {
@@ -47,36 +55,21 @@ fn rhs(b: Bencher, n: usize) {
 fn paper_experiment_10s(b: Bencher) {
     let mut s = Scenario::paper();
     s.motion.settings.integrator = Integrator::Dop853;
-    b.bench(|| {
-        simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
-            .unwrap()
-            .summary
-            .final_joint_angle
-    });
+    b.bench(|| final_joint_angle(&s));
 }
 
 #[divan::bench(sample_count = 5)]
 fn paper_experiment_10s_dopri5(b: Bencher) {
     let mut s = Scenario::paper();
     s.motion.settings.integrator = flexarm::dynamics::Integrator::Dopri5;
-    b.bench(|| {
-        simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
-            .unwrap()
-            .summary
-            .final_joint_angle
-    });
+    b.bench(|| final_joint_angle(&s));
 }
 
 #[divan::bench(sample_count = 20)]
 fn paper_experiment_10s_exact(b: Bencher) {
     let mut s = Scenario::paper();
     s.motion.settings.integrator = Integrator::Exact;
-    b.bench(|| {
-        simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
-            .unwrap()
-            .summary
-            .final_joint_angle
-    });
+    b.bench(|| final_joint_angle(&s));
 }
 
 #[divan::bench(args = ["exact", "dop853"], sample_count = 3)]
@@ -91,10 +84,5 @@ fn free_undamped_10s(b: Bencher, integrator: &str) {
         "exact" => Integrator::Exact,
         _ => Integrator::Dop853,
     };
-    b.bench(|| {
-        simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
-            .unwrap()
-            .summary
-            .final_joint_angle
-    });
+    b.bench(|| final_joint_angle(&s));
 }
