@@ -97,6 +97,28 @@ pub struct SimulationSettings {
     pub initial_state: InitialState,
     /// Largest step, s (None: the whole span).
     pub max_step: Option<f64>,
+    /// Flexible modes the exact propagator keeps per joint mode (None: every mode up to
+    /// [`FULL_BASIS_MAX_ELEMENTS`] elements, the lowest [`TRUNCATED_MODES`] beyond).
+    pub modes: Option<usize>,
+}
+
+/// Largest mesh on which the exact propagator keeps every mode by default.
+pub const FULL_BASIS_MAX_ELEMENTS: usize = 20;
+
+/// Flexible modes the exact propagator keeps by default on finer meshes.
+pub const TRUNCATED_MODES: usize = 40;
+
+impl SimulationSettings {
+    /// The number of flexible modes kept on a mesh of `elements` elements (None: all).
+    pub fn kept_modes(&self, elements: usize) -> Option<usize> {
+        let available = 2 * elements;
+        match self.modes {
+            Some(m) if m < available => Some(m),
+            Some(_) => None,
+            None if elements > FULL_BASIS_MAX_ELEMENTS => Some(TRUNCATED_MODES.min(available)),
+            None => None,
+        }
+    }
 }
 
 impl Default for SimulationSettings {
@@ -110,6 +132,7 @@ impl Default for SimulationSettings {
             model: Model::Linear,
             initial_state: InitialState::Projected,
             max_step: None,
+            modes: None,
         }
     }
 }

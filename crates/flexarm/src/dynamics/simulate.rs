@@ -72,12 +72,14 @@ pub(crate) enum PropagateError {
 /// passes, and restarts from a state the driver gives it.
 pub(crate) trait Propagator {
     /// Advances to the end of the run or the first event (which it locates), emitting every
-    /// sample time passed through `on_sample(t, y(t))`; stops at the event with the state there.
+    /// sample time passed through `on_sample(t, …)` — the state y(t), or the sampled
+    /// quantities themselves ([`Emitted::Outputs`]) where the propagator has them more
+    /// cheaply than the state; stops at the event with the state there.
     fn advance(
         &mut self,
         sys: &mut ArmSystem,
         clock: &mut SampleClock,
-        on_sample: &mut dyn FnMut(f64, &[f64]),
+        on_sample: &mut dyn FnMut(f64, Emitted<'_>),
     ) -> Result<Stop, PropagateError>;
     /// Current time, s.
     fn time(&self) -> f64;
@@ -87,6 +89,42 @@ pub(crate) trait Propagator {
     fn restart(&mut self, sys: &mut ArmSystem, t: f64, y: &[f64]) -> Result<(), PropagateError>;
     /// Work counters: steps (phases for the exact propagator) and evaluations.
     fn stats(&self) -> Stats;
+    /// A modal truncation: (flexible modes kept, energy J and angular momentum kg m²/s
+    /// dropped so far by projecting onto them). None when the motion is not truncated.
+    fn truncation(&self) -> Option<(usize, f64, f64)> {
+        None
+    }
+}
+
+/// What a propagator emits at a sample time.
+pub(crate) enum Emitted<'a> {
+    /// The state y = (q, v, W, A).
+    State(&'a [f64]),
+    /// The arm's sampled quantities (a propagator in modal coordinates).
+    Outputs(ArmOutputs),
+}
+
+/// The arm's quantities at one instant, from which a [`Sample`] is assembled (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ArmOutputs {
+    pub joint_angle: f64,
+    pub joint_rate: f64,
+    pub tip_deflection: f64,
+    pub tip_rate: f64,
+    /// Joint acceleration q̈1, rad/s², and the tip's d̈ (rotating frame), m/s².
+    pub joint_acceleration: f64,
+    pub tip_acceleration: f64,
+    /// Kinetic energy of the arm, J; strain energy, J; p1, kg m²/s.
+    pub kinetic_energy: f64,
+    pub strain_energy: f64,
+    pub angular_momentum: f64,
+    /// Hub torque acting (all of it), its friction and motor parts, N m.
+    pub hub_torque: f64,
+    pub friction_torque: f64,
+    pub motor_torque: f64,
+    /// The quadratures W, J, and A, N m s.
+    pub work: f64,
+    pub angular_impulse: f64,
 }
 
 impl Propagator for Stepper {
@@ -94,9 +132,11 @@ impl Propagator for Stepper {
         &mut self,
         sys: &mut ArmSystem,
         clock: &mut SampleClock,
-        on_sample: &mut dyn FnMut(f64, &[f64]),
+        on_sample: &mut dyn FnMut(f64, Emitted<'_>),
     ) -> Result<Stop, PropagateError> {
-        Ok(Stepper::advance(self, sys, clock, on_sample)?)
+        Ok(Stepper::advance(self, sys, clock, &mut |t, y| {
+            on_sample(t, Emitted::State(y))
+        })?)
     }
     fn time(&self) -> f64 {
         Stepper::time(self)
@@ -182,6 +222,14 @@ pub struct Summary {
     pub phases: u64,
     /// Located events (joint-mode switches and hub-law switches).
     pub events: u64,
+    /// Flexible modes the exact propagator kept per joint mode (None: all of them; see
+    /// `[simulation] modes`).
+    pub modes: Option<usize>,
+    /// Energy dropped by the modal truncation (the part of the state outside the kept
+    /// modes at each phase start), J; 0 without truncation. The balances discount it.
+    pub truncated_energy: f64,
+    /// Angular momentum dropped by the modal truncation, kg m²/s.
+    pub truncated_momentum: f64,
     /// Wall time of the integration, s.
     pub wall_time_s: f64,
     /// Number of samples written.
@@ -268,6 +316,26 @@ struct Evaluation {
 }
 
 impl ArmSystem {
+    /// The arm with its joint laws, in joint mode `joint`.
+    pub(crate) fn new(
+        eq: ArmEquations,
+        friction: Option<Friction>,
+        control: Option<Control>,
+        hub: HubMotion,
+        joint: Joint,
+    ) -> Self {
+        let n = eq.dofs();
+        Self {
+            eq,
+            n,
+            friction,
+            control,
+            hub,
+            joint,
+            acc: vec![0.0; n],
+        }
+    }
+
     fn control_torque(&self, q1: f64, q1dot: f64) -> f64 {
         self.control.map_or(0.0, |c| c.torque(q1, q1dot))
     }
@@ -486,21 +554,14 @@ pub fn simulate(
     let (mut eq, q) = equations_for(problem, elements, motion)?;
     let st = start(problem, motion, &mut eq, &q)?;
     let n = eq.dofs();
-    let mut sys = ArmSystem {
-        eq,
-        n,
-        friction: motion.friction,
-        control: motion.control,
-        hub: motion.hub,
-        joint: if motion.hub != HubMotion::Free {
-            Joint::Driven
-        } else if motion.friction.is_some() {
-            Joint::Friction(JointMode::Stick)
-        } else {
-            Joint::Free
-        },
-        acc: vec![0.0; n],
+    let joint = if motion.hub != HubMotion::Free {
+        Joint::Driven
+    } else if motion.friction.is_some() {
+        Joint::Friction(JointMode::Stick)
+    } else {
+        Joint::Free
     };
+    let mut sys = ArmSystem::new(eq, motion.friction, motion.control, motion.hub, joint);
 
     // y0 = (q, v, W = 0, A = 0).
     let mut y = vec![0.0; 2 * n + 2];
@@ -561,21 +622,42 @@ pub fn simulate(
     let mut clock = SampleClock::new(0.0, 1.0 / settings.sample_rate, settings.duration)?;
     let mut samples: Vec<Sample> =
         Vec::with_capacity((settings.duration * settings.sample_rate) as usize + 2);
-    // Sample times and states of one `advance` (flat: no allocation per sample).
-    let (mut raw_t, mut raw_y): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    // Sample times and states (flat: no allocation per sample) or outputs of one `advance`.
+    let mut raw: Vec<(f64, Option<ArmOutputs>)> = Vec::new();
+    let mut raw_y: Vec<f64> = Vec::new();
     let dim = y.len();
     let mut failure = None;
     let mut events = 0u64;
 
     loop {
-        raw_t.clear();
+        raw.clear();
         raw_y.clear();
-        let stop = propagator.advance(&mut sys, &mut clock, &mut |t, yy| {
-            raw_t.push(t);
-            raw_y.extend_from_slice(yy);
+        let stop = propagator.advance(&mut sys, &mut clock, &mut |t, e| match e {
+            Emitted::State(yy) => {
+                raw.push((t, None));
+                raw_y.extend_from_slice(yy);
+            }
+            Emitted::Outputs(o) => raw.push((t, Some(o))),
         });
-        for (t, yy) in raw_t.iter().zip(raw_y.chunks_exact(dim)) {
-            samples.push(sample(&mut sys, *t, yy, &st, energy0, momentum0));
+        let mut states = raw_y.chunks_exact(dim);
+        // What a truncation dropped (booked at the phase start, before these samples)
+        // counts as removed from E(0) and H(0) in the balances.
+        let (lost_e, lost_h) = propagator
+            .truncation()
+            .map_or((0.0, 0.0), |(_, e, h)| (e, h));
+        for &(t, o) in &raw {
+            let o = match o {
+                Some(o) => o,
+                None => arm_outputs(&mut sys, t, states.next().expect("one state per sample")),
+            };
+            samples.push(sample(
+                &sys,
+                t,
+                &o,
+                &st,
+                energy0 - lost_e,
+                momentum0 - lost_h,
+            ));
         }
         progress(propagator.time());
         match stop {
@@ -630,6 +712,7 @@ pub fn simulate(
     }
     let wall = clock_start.elapsed().as_secs_f64();
     let stats = propagator.stats();
+    let truncation = propagator.truncation();
     let last = samples.last().copied();
     let max_abs = |f: fn(&Sample) -> f64| samples.iter().map(f).fold(0.0f64, |m, v| m.max(v.abs()));
     let e_scale = energy0
@@ -651,6 +734,9 @@ pub fn simulate(
         rhs_evaluations: stats.evaluations,
         phases: events + 1,
         events,
+        modes: truncation.map(|t| t.0),
+        truncated_energy: truncation.map_or(0.0, |t| t.1),
+        truncated_momentum: truncation.map_or(0.0, |t| t.2),
         wall_time_s: wall,
         samples: samples.len(),
         final_time: last.map_or(0.0, |s| s.t).max(if failure.is_none() {
@@ -731,40 +817,58 @@ fn momentum(sys: &mut ArmSystem, y: &[f64], st: &Start) -> f64 {
     sys.eq.angular_momentum(&y[..n], &y[n..2 * n]) + object_momentum(st)
 }
 
-fn sample(sys: &mut ArmSystem, t: f64, y: &[f64], st: &Start, e0: f64, h0: f64) -> Sample {
+/// The arm's sampled quantities at state y.
+fn arm_outputs(sys: &mut ArmSystem, t: f64, y: &[f64]) -> ArmOutputs {
     let n = sys.n;
     let tip = sys.eq.mesh().tip();
-    let l = sys.eq.mesh().length;
     let ev = sys.evaluate(t, y, sys.joint);
     let (q, v) = (&y[..n], &y[n..2 * n]);
-    let kinetic = sys.eq.kinetic_energy(q, v) + object_energy(st);
-    let strain = sys.eq.strain_energy(q);
-    let h = momentum(sys, y, st);
-    let q1dot = v[0];
-    let mut a_tip = l * ev.result.joint_acceleration + sys.acc[tip];
+    ArmOutputs {
+        joint_angle: q[0],
+        joint_rate: v[0],
+        tip_deflection: q[tip],
+        tip_rate: v[tip],
+        joint_acceleration: ev.result.joint_acceleration,
+        tip_acceleration: sys.acc[tip],
+        kinetic_energy: sys.eq.kinetic_energy(q, v),
+        strain_energy: sys.eq.strain_energy(q),
+        angular_momentum: sys.eq.angular_momentum(q, v),
+        hub_torque: ev.result.torque,
+        friction_torque: ev.friction,
+        motor_torque: ev.motor,
+        work: y[2 * n],
+        angular_impulse: y[2 * n + 1],
+    }
+}
+
+fn sample(sys: &ArmSystem, t: f64, o: &ArmOutputs, st: &Start, e0: f64, h0: f64) -> Sample {
+    let l = sys.eq.mesh().length;
+    let kinetic = o.kinetic_energy + object_energy(st);
+    let h = o.angular_momentum + object_momentum(st);
+    let mut a_tip = l * o.joint_acceleration + o.tip_acceleration;
     if sys.eq.model() != Model::Linear {
-        a_tip -= q1dot * q1dot * q[tip];
+        a_tip -= o.joint_rate * o.joint_rate * o.tip_deflection;
     }
     let object_position = match st.object {
         Some((_, r, vo)) => [r[0] + vo[0] * t, r[1] + vo[1] * t],
-        None => to_inertial(q[0], [l, q[tip]]),
+        None => to_inertial(o.joint_angle, [l, o.tip_deflection]),
     };
     Sample {
         t,
-        joint_angle: q[0],
-        joint_rate: q1dot,
-        tip_deflection: q[tip],
-        tip_rate: v[tip],
+        joint_angle: o.joint_angle,
+        joint_rate: o.joint_rate,
+        tip_deflection: o.tip_deflection,
+        tip_rate: o.tip_rate,
         kinetic_energy: kinetic,
-        strain_energy: strain,
+        strain_energy: o.strain_energy,
         angular_momentum: h,
-        friction_torque: ev.friction,
-        motor_torque: ev.motor,
+        friction_torque: o.friction_torque,
+        motor_torque: o.motor_torque,
         stuck: sys.joint == Joint::Friction(JointMode::Stick),
-        root_moment: sys.eq.hub_inertia() * ev.result.joint_acceleration - ev.result.torque,
+        root_moment: sys.eq.hub_inertia() * o.joint_acceleration - o.hub_torque,
         tip_shear: sys.eq.tip_mass() * a_tip,
         object_position,
-        energy_balance: kinetic + strain - y[2 * n] - e0,
-        momentum_balance: h - y[2 * n + 1] - h0,
+        energy_balance: kinetic + o.strain_energy - o.work - e0,
+        momentum_balance: h - o.angular_impulse - h0,
     }
 }

@@ -34,6 +34,7 @@
 
 pub mod continuous;
 pub mod fe;
+pub(crate) mod lanczos;
 pub mod rotating;
 
 pub use continuous::{

@@ -38,6 +38,7 @@
 //! | `simulation.model` | – | "linear", "paper", "stiffened" | "linear" |
 //! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "projected" (the finite motion converges at order ≈ 4 in N; "continuous", the paper's choice, at order 1) |
 //! | `simulation.max_step` | s | > 0 | the whole span |
+//! | `simulation.modes` | – | integer ≥ 1; flexible modes kept by the exact propagator per joint mode (modal truncation; all of them when at least the mesh's count) | all up to 20 elements, the lowest 40 beyond |
 //! | `friction.coulomb_torque` | N m | ≥ 0 | required in `[friction]` |
 //! | `friction.static_torque` | N m | ≥ coulomb_torque | coulomb_torque |
 //! | `friction.viscous` | N m s/rad | ≥ 0 | 0 |
@@ -399,6 +400,7 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
         "model",
         "initial_state",
         "max_step",
+        "modes",
     ])?;
     let d = SimulationSettings::default();
     let duration = s.number_or("duration", d.duration, Range::Positive, "s")?;
@@ -439,6 +441,10 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
             _ => InitialState::Continuous,
         },
         max_step: s.number_optional("max_step", Range::Positive, "s")?,
+        modes: match s.get("modes") {
+            None => None,
+            Some(_) => Some(s.integer_or("modes", 1, 1, 2 * MAX_ELEMENTS)? as usize),
+        },
     })
 }
 

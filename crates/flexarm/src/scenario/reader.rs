@@ -66,7 +66,7 @@ impl<'a> Section<'a> {
         ScenarioError::new(self.source, self.key_path(key), message)
     }
 
-    fn get(&self, key: &str) -> Option<&'a Value> {
+    pub(crate) fn get(&self, key: &str) -> Option<&'a Value> {
         self.table.get(key)
     }
 

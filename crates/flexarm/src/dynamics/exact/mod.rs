@@ -91,7 +91,7 @@
 mod modal;
 
 use super::settings::FiniteMotion;
-use super::simulate::{ArmSystem, Joint, PropagateError, Propagator};
+use super::simulate::{ArmOutputs, ArmSystem, Emitted, Joint, PropagateError, Propagator};
 use crate::friction::JointMode;
 use crate::integrate::events::{brent, crosses};
 use crate::integrate::{Direction, SampleClock, SampleTimes, Stats, Stop};
@@ -318,6 +318,8 @@ struct Phase {
     basis: Rc<Basis>,
     /// B p(τ): the polynomial part in the paper's coordinates (2n entries).
     poly_physical: Vec<[f64; 3]>,
+    /// p(τ) in modal coordinates (2k entries).
+    poly: Vec<[f64; 3]>,
     coef: Vec<C64>,
     lambda: Vec<C64>,
     /// Stuck joint angle, rad.
@@ -361,6 +363,15 @@ pub(crate) struct ExactPropagator {
     step_factor: Vec<C64>,
     sample_interval: f64,
     recurrences: u32,
+    /// Flexible modes kept per joint mode (None: all). A truncated basis samples from the
+    /// modal coordinates ([`ExactPropagator::outputs_at`]), not from the state.
+    modes: Option<usize>,
+    z: Vec<f64>,
+    z_acc: Vec<f64>,
+    /// Energy (J) and angular momentum (kg m²/s) dropped by the truncation so far.
+    truncation: (f64, f64),
+    /// Physical minus modal energy and momentum of the state at the last event.
+    end_defect: (f64, f64),
 }
 
 /// E is evaluated directly at least every this many sample steps (the recurrence
@@ -370,7 +381,7 @@ const RECURRENCE_SPAN: u32 = 32;
 impl ExactPropagator {
     pub(crate) fn new(
         sys: &mut ArmSystem,
-        _motion: &FiniteMotion,
+        motion: &FiniteMotion,
         sample_interval: f64,
         t0: f64,
         y0: &[f64],
@@ -400,6 +411,11 @@ impl ExactPropagator {
             step_factor: Vec::new(),
             sample_interval,
             recurrences: 0,
+            modes: motion.settings.kept_modes(sys.eq.mesh().elements),
+            z: Vec::new(),
+            z_acc: Vec::new(),
+            truncation: (0.0, 0.0),
+            end_defect: (0.0, 0.0),
         };
         p.start(sys)?;
         Ok(p)
@@ -413,12 +429,12 @@ impl ExactPropagator {
         let locked = key == JointKey::Stick;
         let basis = if locked {
             if self.locked_basis.is_none() {
-                self.locked_basis = Some(Rc::new(Basis::locked(&sys.eq)?));
+                self.locked_basis = Some(Rc::new(Basis::locked(&sys.eq, self.modes)?));
             }
             self.locked_basis.clone()
         } else {
             if self.free_basis.is_none() {
-                self.free_basis = Some(Rc::new(Basis::free(&sys.eq)?));
+                self.free_basis = Some(Rc::new(Basis::free(&sys.eq, self.modes)?));
             }
             self.free_basis.clone()
         }
@@ -462,6 +478,39 @@ impl ExactPropagator {
         let mut z0 = vec![0.0; 2 * k];
         basis.project(&self.y[..n], &mut z0[..k]);
         basis.project(&self.y[n..2 * n], &mut z0[k..]);
+        if self.modes.is_some() {
+            // What the truncated basis cannot hold is dropped here: book its energy and
+            // momentum, so that the balances still measure the propagation.
+            let (q, v) = (&self.y[..n], &self.y[n..2 * n]);
+            let physical_energy = sys.eq.kinetic_energy(q, v) + sys.eq.strain_energy(q);
+            let physical_momentum = sys.eq.angular_momentum(q, v);
+            let (eta, eta_dot) = z0.split_at(k);
+            let modal_energy = 0.5 * eta_dot.iter().map(|x| x * x).sum::<f64>()
+                + 0.5
+                    * eta
+                        .iter()
+                        .zip(&basis.omega2)
+                        .map(|(x, w2)| w2 * x * x)
+                        .sum::<f64>();
+            let modal_momentum: f64 = basis.momentum.iter().zip(eta_dot).map(|(a, b)| a * b).sum();
+            // The difference of the physical and modal evaluations of the last phase's end
+            // state is round-off of the physical strain energy on a fine mesh (ε‖K‖‖q‖²,
+            // ‖K‖ ~ N³), not a loss: it cancels against the same difference here.
+            let (de, dh) = std::mem::take(&mut self.end_defect);
+            self.truncation.0 += physical_energy - modal_energy - de;
+            self.truncation.1 += physical_momentum - modal_momentum - dh;
+            // The state is what the basis holds from here on (a locked hub keeps its angle).
+            let q1 = self.y[0];
+            let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
+            basis.expand(&z0[..k], &mut q);
+            basis.expand(&z0[k..], &mut v);
+            if !basis.rigid {
+                q[0] = q1;
+                v[0] = 0.0;
+            }
+            self.y[..n].copy_from_slice(&q);
+            self.y[n..2 * n].copy_from_slice(&v);
+        }
         let (poly, coef) = sol.phase(&z0)?;
         let mut poly_physical = vec![[0.0; 3]; 2 * n];
         for d in 0..3 {
@@ -562,9 +611,12 @@ impl ExactPropagator {
             sol,
             basis,
             poly_physical,
+            poly,
             coef,
             lambda,
         });
+        self.z = vec![0.0; 2 * k];
+        self.z_acc = vec![0.0; k];
         Ok(())
     }
 
@@ -597,29 +649,124 @@ impl ExactPropagator {
                 x[r] += phase.basis.to_q[r * k] * rate;
             }
         }
+        let (w, a) = self.quadratures(tau, out[0]);
+        if phase.joint == Joint::Friction(JointMode::Stick) {
+            out[0] = phase.locked_angle;
+            out[n] = 0.0;
+        }
+        out[2 * n] = w;
+        out[2 * n + 1] = a;
+    }
+
+    /// The quadratures (W, A) at phase time τ with joint angle q1 (uses `self.e`).
+    fn quadratures(&self, tau: f64, q1: f64) -> (f64, f64) {
+        let phase = self.phase.as_ref().expect("phase");
         let lambda = &phase.lambda;
         let d = dissipated(&phase.dissipation, tau, &self.e, lambda);
         match phase.joint {
-            Joint::Friction(JointMode::Stick) => {
-                out[0] = phase.locked_angle;
-                out[n] = 0.0;
-                out[2 * n] = phase.w_start - d;
-                out[2 * n + 1] = phase.a_start + phase.hub_signal.integral(tau, &self.e, lambda);
-            }
+            Joint::Friction(JointMode::Stick) => (
+                phase.w_start - d,
+                phase.a_start + phase.hub_signal.integral(tau, &self.e, lambda),
+            ),
             _ => {
-                let q1 = out[0];
                 let (l, q10) = (phase.law, phase.q1_start);
                 let int_q1 = if l.stiffness != 0.0 {
                     phase.hub_signal.integral(tau, &self.e, lambda)
                 } else {
                     0.0
                 };
-                out[2 * n] = phase.w_start + l.torque * (q1 - q10)
-                    - 0.5 * l.stiffness * (q1 * q1 - q10 * q10)
-                    - d;
-                out[2 * n + 1] =
-                    phase.a_start + l.torque * tau - l.damping * (q1 - q10) - l.stiffness * int_q1;
+                (
+                    phase.w_start + l.torque * (q1 - q10)
+                        - 0.5 * l.stiffness * (q1 * q1 - q10 * q10)
+                        - d,
+                    phase.a_start + l.torque * tau - l.damping * (q1 - q10) - l.stiffness * int_q1,
+                )
             }
+        }
+    }
+
+    /// The sampled quantities at phase time τ from the modal coordinates z = (η, η̇)
+    /// (uses `self.e`): O(k²) instead of the O(nk) of the state. With the M₀-orthonormal,
+    /// K-orthogonal basis, T = ½|η̇|², V = ½Σω²η², p1 = mᵀη̇, and η̈ = f̃ − C̃η̇ − K̃η.
+    fn outputs_at(&mut self, sys: &ArmSystem, tau: f64) -> ArmOutputs {
+        self.stats.evaluations += 1;
+        let phase = self.phase.as_ref().expect("phase");
+        let sol = &phase.sol;
+        let basis = &phase.basis;
+        let k = sol.k;
+        let z = &mut self.z;
+        for (zi, p) in z.iter_mut().zip(&phase.poly) {
+            *zi = p[0] + tau * (p[1] + tau * p[2]);
+        }
+        for ((t, c), e) in sol.terms.iter().zip(&phase.coef).zip(&self.e) {
+            let ce = c * e;
+            for &(i, w) in &t.w {
+                z[i] += ce.re * w.re - ce.im * w.im;
+            }
+        }
+        z[0] += sol.integrated_rate(&phase.coef, &self.e, tau);
+        let (eta, eta_dot) = z.split_at(k);
+        let acc = &mut self.z_acc;
+        for i in 0..k {
+            let (ks, cs) = (
+                &sol.stiffness[i * k..(i + 1) * k],
+                &sol.damping[i * k..(i + 1) * k],
+            );
+            acc[i] = sol.force[i]
+                - ks.iter().zip(eta).map(|(a, b)| a * b).sum::<f64>()
+                - cs.iter().zip(eta_dot).map(|(a, b)| a * b).sum::<f64>();
+        }
+        let tip = sys.eq.mesh().tip();
+        let row = |r: usize, x: &[f64]| -> f64 {
+            basis.to_q[r * k..(r + 1) * k]
+                .iter()
+                .zip(x)
+                .map(|(a, b)| a * b)
+                .sum()
+        };
+        let stuck = phase.joint == Joint::Friction(JointMode::Stick);
+        let (q1, q1dot, q1ddot) = if stuck {
+            (phase.locked_angle, 0.0, 0.0)
+        } else {
+            (row(0, eta), row(0, eta_dot), row(0, acc))
+        };
+        let kinetic = 0.5 * eta_dot.iter().map(|v| v * v).sum::<f64>();
+        let strain = 0.5
+            * eta
+                .iter()
+                .zip(&basis.omega2)
+                .map(|(x, w2)| w2 * x * x)
+                .sum::<f64>();
+        let momentum: f64 = basis.momentum.iter().zip(eta_dot).map(|(a, b)| a * b).sum();
+        let motor = sys.control.map_or(0.0, |c| c.torque(q1, q1dot));
+        let (torque, friction) = match (sys.joint, sys.friction) {
+            (Joint::Friction(JointMode::Stick), _) => {
+                let hold: f64 = basis.hold.iter().zip(acc.iter()).map(|(a, b)| a * b).sum();
+                (hold, hold - motor)
+            }
+            (Joint::Friction(JointMode::Slip(s)), Some(f)) => {
+                let fr = f.slip_torque(s, q1dot);
+                (motor + fr, fr)
+            }
+            _ => (motor, 0.0),
+        };
+        let (tip_q, tip_v, tip_a) = (row(tip, eta), row(tip, eta_dot), row(tip, acc));
+        let (work, angular_impulse) = self.quadratures(tau, q1);
+        ArmOutputs {
+            joint_angle: q1,
+            joint_rate: q1dot,
+            tip_deflection: tip_q,
+            tip_rate: tip_v,
+            joint_acceleration: q1ddot,
+            tip_acceleration: tip_a,
+            kinetic_energy: kinetic,
+            strain_energy: strain,
+            angular_momentum: momentum,
+            hub_torque: torque,
+            friction_torque: friction,
+            motor_torque: motor,
+            work,
+            angular_impulse,
         }
     }
 
@@ -945,27 +1092,40 @@ impl Propagator for ExactPropagator {
         &mut self,
         sys: &mut ArmSystem,
         clock: &mut SampleClock,
-        on_sample: &mut dyn FnMut(f64, &[f64]),
+        on_sample: &mut dyn FnMut(f64, Emitted<'_>),
     ) -> Result<Stop, PropagateError> {
         if self.pending_restart {
             self.start(sys)?;
         }
         let tol = |t: f64| 4.0 * f64::EPSILON * t.abs().max(1.0);
+        let t0 = self.phase.as_ref().expect("phase").t0;
+        let modal = self.modes.is_some();
         while let Some(ts) = clock.peek() {
             let d = ts - self.t;
             if d > tol(self.t) {
                 break;
             }
             if d.abs() <= tol(self.t) {
-                on_sample(ts, &self.y);
+                // `self.e` holds E at τ = t − t0 throughout.
+                if modal {
+                    let o = self.outputs_at(sys, self.t - t0);
+                    on_sample(ts, Emitted::Outputs(o));
+                } else {
+                    on_sample(ts, Emitted::State(&self.y));
+                }
             }
             clock.pop();
         }
-        let t0 = self.phase.as_ref().expect("phase").t0;
+        // With modal sampling, `self.y` lags: it holds the state at `self.t` only at stops.
+        let mut state_stale = false;
         let mut buf = vec![0.0; self.y.len()];
         loop {
             if self.finished || self.t >= self.t_end {
                 self.finished = true;
+                if state_stale {
+                    self.state_at(self.t - t0, &mut buf);
+                    self.y.copy_from_slice(&buf);
+                }
                 return Ok(Stop::Finished);
             }
             let next = clock.peek().filter(|&ts| ts <= self.t_end);
@@ -978,12 +1138,26 @@ impl Propagator for ExactPropagator {
                 if !buf.iter().all(|x| x.is_finite()) {
                     return Err(ExactError::NonFinite { time }.into());
                 }
+                if modal {
+                    let o = self.outputs_at(sys, tau);
+                    let (q, v) = (&buf[..self.n], &buf[self.n..2 * self.n]);
+                    let e = sys.eq.kinetic_energy(q, v) + sys.eq.strain_energy(q);
+                    self.end_defect = (
+                        e - o.kinetic_energy - o.strain_energy,
+                        sys.eq.angular_momentum(q, v) - o.angular_momentum,
+                    );
+                }
                 // Samples up to and including the event time.
                 while let Some(ts) = clock.peek() {
                     if ts > time {
                         break;
                     }
-                    on_sample(ts, &buf);
+                    if modal {
+                        let o = self.outputs_at(sys, tau);
+                        on_sample(ts, Emitted::Outputs(o));
+                    } else {
+                        on_sample(ts, Emitted::State(&buf));
+                    }
                     clock.pop();
                 }
                 self.y.copy_from_slice(&buf);
@@ -997,14 +1171,29 @@ impl Propagator for ExactPropagator {
             }
             let tau = t_next - t0;
             std::mem::swap(&mut self.e, &mut self.e_next);
+            if modal && next.is_some() {
+                let o = self.outputs_at(sys, tau);
+                if ![o.joint_angle, o.tip_deflection, o.kinetic_energy, o.work]
+                    .iter()
+                    .all(|x| x.is_finite())
+                {
+                    return Err(ExactError::NonFinite { time: t_next }.into());
+                }
+                self.t = t_next;
+                state_stale = true;
+                on_sample(t_next, Emitted::Outputs(o));
+                clock.pop();
+                continue;
+            }
             self.state_at(tau, &mut buf);
             if !buf.iter().all(|x| x.is_finite()) {
                 return Err(ExactError::NonFinite { time: t_next }.into());
             }
             self.y.copy_from_slice(&buf);
             self.t = t_next;
+            state_stale = false;
             if next.is_some() {
-                on_sample(t_next, &self.y);
+                on_sample(t_next, Emitted::State(&self.y));
                 clock.pop();
             }
             if t_next >= self.t_end {
@@ -1030,6 +1219,11 @@ impl Propagator for ExactPropagator {
 
     fn stats(&self) -> Stats {
         self.stats
+    }
+
+    fn truncation(&self) -> Option<(usize, f64, f64)> {
+        self.modes
+            .map(|m| (m, self.truncation.0, self.truncation.1))
     }
 }
 
@@ -1064,7 +1258,7 @@ mod tests {
             stiffness_coefficient: 2e-5,
         };
         let eq = ArmEquations::new(&Arm::paper(), 1.05, 6, Model::Linear, Some(damping)).unwrap();
-        let basis = Basis::free(&eq).unwrap();
+        let basis = Basis::free(&eq, None).unwrap();
         let law = HubLaw {
             torque: -0.08,
             stiffness: 0.0,
@@ -1072,7 +1266,7 @@ mod tests {
         };
         for sol in [
             ModeSolution::moving(&basis, law, 0.2, 2e-5).unwrap(),
-            ModeSolution::locked(&Basis::locked(&eq).unwrap(), 0.2, 2e-5).unwrap(),
+            ModeSolution::locked(&Basis::locked(&eq, None).unwrap(), 0.2, 2e-5).unwrap(),
         ] {
             let k = sol.k;
             let z0: Vec<f64> = (0..2 * k)
@@ -1144,7 +1338,7 @@ mod tests {
             stiffness_coefficient: 2e-5,
         };
         let eq = ArmEquations::new(&Arm::paper(), 1.05, 10, Model::Linear, Some(damping)).unwrap();
-        let basis = Basis::free(&eq).unwrap();
+        let basis = Basis::free(&eq, None).unwrap();
         let law = HubLaw {
             torque: -0.08,
             stiffness: 0.0,
@@ -1188,7 +1382,7 @@ mod tests {
     #[test]
     fn the_other_slip_direction_shares_the_decomposition() {
         let eq = ArmEquations::new(&Arm::paper(), 1.05, 5, Model::Linear, None).unwrap();
-        let basis = Basis::free(&eq).unwrap();
+        let basis = Basis::free(&eq, None).unwrap();
         for damping in [0.0, 0.005] {
             let law = |torque| HubLaw {
                 torque,
@@ -1216,7 +1410,7 @@ mod tests {
     #[test]
     fn free_basis_is_orthonormal() {
         let eq = ArmEquations::new(&Arm::paper(), 1.05, 10, Model::Linear, None).unwrap();
-        let basis = Basis::free(&eq).unwrap();
+        let basis = Basis::free(&eq, None).unwrap();
         let (n, k) = (eq.dofs(), basis.k);
         // P B = I and the modal energies against the physical ones.
         let mut worst_m = 0.0f64;

@@ -2,7 +2,9 @@
 //! (derivation in the [parent module](super)).
 
 use super::ExactError;
+use crate::beam::SymBand;
 use crate::dynamics::equations::ArmEquations;
+use crate::modes::lanczos::lowest_modes;
 use crate::modes::{FeProblem, ModalBeam, fe_modes};
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -27,6 +29,9 @@ pub(crate) struct Basis {
     pub hub: Vec<f64>,
     /// Locked hub: h = Ψᵀc, the hub torque of a unit modal acceleration (τ_hold = hᵀη̈).
     pub hold: Vec<f64>,
+    /// The angular momentum p1 = mᵀη̇ about the joint: m_j = rᵀM₀φ_j (free; √J₀ for the
+    /// rigid rotation, 0 for the flexible modes up to round-off) or h (locked).
+    pub momentum: Vec<f64>,
 }
 
 fn modal_beam(eq: &ArmEquations) -> ModalBeam {
@@ -74,14 +79,94 @@ fn elastic_mass_times(eq: &ArmEquations, u: &[f64]) -> Vec<f64> {
     out
 }
 
+/// The elastic blocks of the relative mass and stiffness matrices (entries 1..n of the
+/// paper's coordinates) and the hub coupling: M = [[J₀, cᵀ], [c, M_w]], K = [[0, 0], [0, K_ee]].
+struct ElasticBlocks {
+    mass: SymBand,
+    stiffness: SymBand,
+    c: Vec<f64>,
+    j0: f64,
+}
+
+impl ElasticBlocks {
+    fn new(eq: &ArmEquations) -> Self {
+        let n = eq.dofs();
+        let base = eq.base_mass();
+        let kd = base.kd();
+        let (mut mass, mut stiffness) = (SymBand::zeros(n - 1, kd), SymBand::zeros(n - 1, kd));
+        for i in 0..n - 1 {
+            for j in i.saturating_sub(kd)..=i {
+                // M₀ restricted to the elastic coordinates is M_w (link and tip mass).
+                mass.add(i, j, base.get(i + 1, j + 1));
+                stiffness.add(i, j, eq.stiffness().get(i + 1, j + 1));
+            }
+        }
+        // The hub column of the relative mass matrix is M₀ r (T e₀ = r).
+        let r = eq.rigid_rotation();
+        let mut m0r = vec![0.0; n];
+        base.mul_vec(r, &mut m0r);
+        let j0 = r.iter().zip(&m0r).map(|(a, b)| a * b).sum();
+        Self {
+            mass,
+            stiffness,
+            c: m0r[1..].to_vec(),
+            j0,
+        }
+    }
+}
+
+/// The sign convention of [`fe_modes`]: tip deflection ≥ 0.
+fn oriented(mut shape: Vec<f64>, tip: usize) -> Vec<f64> {
+    if shape[tip] < 0.0 {
+        shape.iter_mut().for_each(|v| *v = -*v);
+    }
+    shape
+}
+
+/// The lowest `count` flexible modes of the free hub, in absolute coordinates. The hub
+/// row of the relative equations, J₀ q̈1 + cᵀd̈ = 0 (no stiffness on q1), gives q1 =
+/// −cᵀd/J₀ in a mode, so the elastic part solves K_ee d = ω² (M_w − c cᵀ/J₀) d: banded
+/// stiffness, banded-plus-rank-one mass (the Schur complement of J₀ in M, positive
+/// definite), whose M-norm is the full relative M-norm of (q1, d).
+fn truncated_free_modes(eq: &ArmEquations, count: usize) -> Result<Vec<Vec<f64>>, ExactError> {
+    let blocks = ElasticBlocks::new(eq);
+    let mass = |x: &[f64], y: &mut [f64]| {
+        blocks.mass.mul_vec(x, y);
+        let s = blocks.c.iter().zip(x).map(|(a, b)| a * b).sum::<f64>() / blocks.j0;
+        for (yi, ci) in y.iter_mut().zip(&blocks.c) {
+            *yi -= s * ci;
+        }
+    };
+    let found = lowest_modes(&blocks.stiffness, &mass, count)
+        .map_err(|e| ExactError::Decomposition(e.to_string()))?;
+    let mesh = *eq.mesh();
+    Ok(found
+        .shapes
+        .iter()
+        .map(|d| {
+            let q1 = -blocks.c.iter().zip(d).map(|(a, b)| a * b).sum::<f64>() / blocks.j0;
+            let rel: Vec<f64> = std::iter::once(q1).chain(d.iter().copied()).collect();
+            oriented(mesh.relative_to_absolute(&rel), mesh.tip())
+        })
+        .collect())
+}
+
 impl Basis {
     /// The free-hub basis: the rigid rotation r/√(rᵀM₀r) and the flexible modes of
-    /// `K U = ω² M₀ U` (absolute coordinates), mapped to the paper's coordinates.
-    pub fn free(eq: &ArmEquations) -> Result<Self, ExactError> {
+    /// `K U = ω² M₀ U` (absolute coordinates), mapped to the paper's coordinates: all of
+    /// them (`modes = None`, from the dense solver [`fe_modes`]) or the lowest `modes`
+    /// (shift-and-invert Lanczos on the hub-condensed problem, [`truncated_free_modes`]).
+    pub fn free(eq: &ArmEquations, modes: Option<usize>) -> Result<Self, ExactError> {
         let n = eq.dofs();
         let mesh = *eq.mesh();
-        let modes = fe_modes(&modal_beam(eq), FeProblem::Free, mesh.elements, n - 1)
-            .map_err(|e| ExactError::Decomposition(e.to_string()))?;
+        let flexible: Vec<Vec<f64>> = match modes {
+            None => {
+                let modes = fe_modes(&modal_beam(eq), FeProblem::Free, mesh.elements, n - 1)
+                    .map_err(|e| ExactError::Decomposition(e.to_string()))?;
+                (0..modes.len()).map(|i| modes.shape(i).to_vec()).collect()
+            }
+            Some(m) => truncated_free_modes(eq, m)?,
+        };
         let m0 = eq.base_mass();
         let r = eq.rigid_rotation().to_vec();
         let j0 = m0.bilinear(&r, &r);
@@ -93,8 +178,7 @@ impl Basis {
         // time. So remove it exactly (one Gram–Schmidt step) and renormalize.
         let mut mr = vec![0.0; n];
         m0.mul_vec(&r, &mut mr);
-        for i in 0..modes.len() {
-            let mut phi = modes.shape(i).to_vec();
+        for mut phi in flexible {
             let c = phi.iter().zip(&mr).map(|(a, b)| a * b).sum::<f64>() / j0;
             for (p, ri) in phi.iter_mut().zip(&r) {
                 *p -= c * ri;
@@ -112,19 +196,38 @@ impl Basis {
         Ok(Self::assemble(eq, &shapes, omega2, true))
     }
 
-    /// The locked-hub basis: the modes of `K d = ω² M_w d` on the elastic coordinates.
-    pub fn locked(eq: &ArmEquations) -> Result<Self, ExactError> {
+    /// The locked-hub basis: the modes of `K d = ω² M_w d` on the elastic coordinates, all
+    /// of them (`modes = None`) or the lowest `modes` (Lanczos).
+    pub fn locked(eq: &ArmEquations, modes: Option<usize>) -> Result<Self, ExactError> {
         let n = eq.dofs();
         let mesh = *eq.mesh();
-        let modes = fe_modes(&modal_beam(eq), FeProblem::Locked, mesh.elements, n - 1)
-            .map_err(|e| ExactError::Decomposition(e.to_string()))?;
-        let shapes: Vec<Vec<f64>> = (0..modes.len()).map(|i| modes.shape(i).to_vec()).collect();
-        Ok(Self::assemble(
-            eq,
-            &shapes,
-            modes.eigenvalues().to_vec(),
-            false,
-        ))
+        let (shapes, omega2) = match modes {
+            None => {
+                let modes = fe_modes(&modal_beam(eq), FeProblem::Locked, mesh.elements, n - 1)
+                    .map_err(|e| ExactError::Decomposition(e.to_string()))?;
+                (
+                    (0..modes.len()).map(|i| modes.shape(i).to_vec()).collect(),
+                    modes.eigenvalues().to_vec(),
+                )
+            }
+            Some(m) => {
+                let blocks = ElasticBlocks::new(eq);
+                let found = lowest_modes(&blocks.stiffness, &|x, y| blocks.mass.mul_vec(x, y), m)
+                    .map_err(|e| ExactError::Decomposition(e.to_string()))?;
+                let shapes: Vec<Vec<f64>> = found
+                    .shapes
+                    .iter()
+                    .map(|d| {
+                        oriented(
+                            std::iter::once(0.0).chain(d.iter().copied()).collect(),
+                            mesh.tip(),
+                        )
+                    })
+                    .collect();
+                (shapes, found.omega2)
+            }
+        };
+        Ok(Self::assemble(eq, &shapes, omega2, false))
     }
 
     fn assemble(eq: &ArmEquations, shapes: &[Vec<f64>], omega2: Vec<f64>, rigid: bool) -> Self {
@@ -192,6 +295,16 @@ impl Basis {
                 .map(|s| s.iter().zip(&c).map(|(a, b)| a * b).sum())
                 .collect()
         };
+        let momentum = if rigid {
+            let mut m0r = vec![0.0; n];
+            m0.mul_vec(r, &mut m0r);
+            shapes
+                .iter()
+                .map(|s| s.iter().zip(&m0r).map(|(a, b)| a * b).sum())
+                .collect()
+        } else {
+            hold.clone()
+        };
         Basis {
             k,
             to_q,
@@ -201,6 +314,7 @@ impl Basis {
             mass_form,
             hub,
             hold,
+            momentum,
         }
     }
 
@@ -297,7 +411,7 @@ pub(crate) struct ModeSolution {
     /// The η̇_0 entry of each term (cyclic η_0 with a damped rate; else zeros).
     rate_entries: Vec<C64>,
     /// Modal force of the constant torque, f̃ = τ0 a.
-    force: Vec<f64>,
+    pub force: Vec<f64>,
     /// Modal damping C̃ (k × k), for the dissipation.
     pub damping: Vec<f64>,
     /// Modal stiffness K̃ (k × k) including the hub's k_p.
@@ -875,5 +989,72 @@ mod tests {
         }
         let trace: f64 = values.iter().map(|l| l.re).sum();
         assert!((trace - -0.4).abs() < 1e-13);
+    }
+}
+
+#[cfg(test)]
+mod truncation_tests {
+    use super::*;
+    use crate::model::Arm;
+
+    /// The lowest modes from Lanczos against the dense solver's, on both hub conditions:
+    /// the same frequencies and shapes (up to round-off), M₀-orthonormal.
+    #[test]
+    fn lanczos_bases_match_the_dense_ones() {
+        let eq = ArmEquations::new(
+            &Arm::paper(),
+            1.05,
+            24,
+            crate::dynamics::Model::Linear,
+            None,
+        )
+        .unwrap();
+        let n = eq.dofs();
+        for locked in [false, true] {
+            let (full, cut) = if locked {
+                (
+                    Basis::locked(&eq, None).unwrap(),
+                    Basis::locked(&eq, Some(12)).unwrap(),
+                )
+            } else {
+                (
+                    Basis::free(&eq, None).unwrap(),
+                    Basis::free(&eq, Some(12)).unwrap(),
+                )
+            };
+            let first = usize::from(!locked);
+            assert_eq!(cut.k, 12 + first);
+            for j in 0..cut.k {
+                let (a, b) = (full.omega2[j], cut.omega2[j]);
+                assert!(
+                    (a - b).abs() <= 1e-12 * a.max(1.0),
+                    "locked {locked}: ω²[{j}] {a} vs {b}"
+                );
+                // Columns of B (shapes in the paper's coordinates), same sign convention.
+                let worst = (0..n)
+                    .map(|i| (full.to_q[i * full.k + j] - cut.to_q[i * cut.k + j]).abs())
+                    .fold(0.0, f64::max);
+                let size = (0..n)
+                    .map(|i| full.to_q[i * full.k + j].abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    worst <= 1e-9 * size,
+                    "locked {locked}: shape {j}: {worst:e} of {size:e}"
+                );
+            }
+            // P B = I on the truncated basis (the projection is M-orthogonal).
+            for j in 0..cut.k {
+                let col: Vec<f64> = (0..n).map(|i| cut.to_q[i * cut.k + j]).collect();
+                let mut eta = vec![0.0; cut.k];
+                cut.project(&col, &mut eta);
+                for (i, e) in eta.iter().enumerate() {
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    assert!(
+                        (e - want).abs() < 1e-12,
+                        "locked {locked}: (PB)[{i}][{j}] = {e}"
+                    );
+                }
+            }
+        }
     }
 }
