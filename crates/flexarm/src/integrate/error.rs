@@ -26,6 +26,18 @@ pub enum IntegrateError {
         /// The limit [`Options::max_steps`](super::Options::max_steps).
         max_steps: u64,
     },
+    /// RADAU5: the factorization of the Newton matrices failed
+    /// ([`SingularMatrix`](super::SingularMatrix)) for the fifth time since the last
+    /// (re)start; each failure halves the step (Hairer's IDID = -4).
+    #[error(
+        "the Newton matrix is repeatedly singular (5 times); stopped at t = {time}, h = {step:e}"
+    )]
+    SingularMatrix {
+        /// Time reached (start of the failed step), in units of t.
+        time: f64,
+        /// The step size of the last attempt, in units of t.
+        step: f64,
+    },
     /// An option or argument is out of its valid range (Hairer's IDID = -1).
     #[error("invalid options: {what}")]
     InvalidOptions {

@@ -1,12 +1,14 @@
-//! Time integration: Hairer's explicit Runge–Kutta codes DOPRI5 and DOP853, with dense
-//! output, event location and sampled output.
+//! Time integration: Hairer's explicit Runge–Kutta codes DOPRI5 and DOP853 and his stiff
+//! code RADAU5, with dense output, event location and sampled output.
 //!
 //! Written from Hairer's Fortran (`dopri5.f` of 11 Dec 2002, `dop853.f` of 25 Apr 1996 /
 //! 4 Mar 2002, <http://www.unige.ch/~hairer/software.html>) and Hairer, Nørsett & Wanner,
 //! *Solving Ordinary Differential Equations I*, 2nd ed., Springer 1993 (HNW), so that the
 //! step sequence is the codes' own: on the Arenstorf orbit the accepted and rejected step
 //! counts and the f-evaluation counts equal those of the Fortran codes
-//! (`tests/hairer_arenstorf.rs`).
+//! (`tests/hairer_arenstorf.rs`). The stiff integrator [`Radau5Stepper`] (Radau IIA of order
+//! 5, Hairer's `radau5.f`; the module [`radau5`] gives the equations) is pinned the same way on
+//! Van der Pol and Robertson (`tests/hairer_stiff.rs`).
 //!
 //! # The methods
 //! For y' = f(t, y), a step from (t, y) of size h computes the stages
@@ -20,13 +22,20 @@
 //!   stages + the FSAL stage, 12 evaluations per accepted step (11 per rejected one),
 //!   with error estimators of orders 5 and 3 and a dense output of order 7 that needs 3
 //!   more stages. Tableau: `dop853.f`, subroutine `DP86CO`, to 30 digits.
+//! * RADAU5 ([`Radau5Stepper`], options [`Radau5Options`]): the 3-stage Radau IIA
+//!   collocation method (HW 1996, Sect. IV.8), implicit, order 5, stage order 3, dense
+//!   output of order 3 (the collocation polynomial). The simplified Newton iteration needs
+//!   the system's linear algebra: [`StiffSystem`] (E1 = (γ/h) I − J real, E2 =
+//!   ((α + iβ)/h) I − J complex, factored and solved by the system, in O(n) for a banded
+//!   model); [`DenseJacobian`] supplies it for small systems (nalgebra LU, analytic or
+//!   finite-difference Jacobian).
 //!
 //! The coefficient tables cite their source next to each table (`dopri5.rs`,
 //! `dop853.rs`); unit tests check them as exact rationals against the order conditions
 //! (all 200 rooted trees up to order 8 for DOP853), the embedded formulas' orders and the
 //! dense outputs' conditions.
 //!
-//! # Error norm
+//! # Error norm (explicit methods; RADAU5's: [`radau5`])
 //! With sk_i = atol_i + rtol_i · max(|y_i|, |y_new,i|) (scalars or per-component vectors,
 //! Hairer's ITOL = 0 / 1):
 //! * DOPRI5: err = sqrt( (1/n) Σ_i ( h Σ_s e_s k_s,i / sk_i )² ), e = b − b̂.
@@ -36,7 +45,7 @@
 //!
 //! A step is accepted if err ≤ 1.
 //!
-//! # Step-size controller
+//! # Step-size controller (explicit methods)
 //! With q = 5 (DOPRI5) or 8 (DOP853) and β the stabilization ("Lund") parameter,
 //! fac11 = err^(1/q − 0.75β) (DOPRI5) or err^(1/8 − 0.2β) (DOP853),
 //!
@@ -53,6 +62,8 @@
 //! `HINIT` unless given. The codes' stiffness detection is omitted.
 //!
 //! # Dense output, events, samples
+//! (The same for [`Radau5Stepper`]: the event and sample bookkeeping is one piece of code,
+//! shared by both steppers.)
 //! [`Stepper`] owns the state and the last step's continuous extension
 //! ([`Stepper::dense`]). [`Stepper::advance`] integrates to t_end or to the first zero
 //! crossing of an event function g_i(t, y) ([`OdeSystem::events`]), located by Brent's
@@ -112,14 +123,19 @@ mod error;
 pub(crate) mod events;
 mod options;
 mod output;
+pub mod radau5;
 pub mod samples;
 mod stepper;
+mod stiff;
 mod system;
 #[cfg(test)]
 mod tests;
+mod tracking;
 
 pub use error::IntegrateError;
-pub use options::{Method, Options, Stats};
+pub use options::{Method, Options, Radau5Options, Stats};
 pub use output::{NoSamples, SampleClock, SampleTimes};
+pub use radau5::{Radau5Stepper, solve_radau5};
 pub use stepper::{Stepper, Stop, solve};
+pub use stiff::{DenseJacobian, FiniteDifferences, JacobianSource, SingularMatrix, StiffSystem};
 pub use system::{Direction, OdeSystem};

@@ -9,6 +9,11 @@
 //! | [`FallingBody`] | h'' = −g | h0 + v0 t − g t²/2 | g = h (falling) |
 //! | [`Blowup`] | y' = y² | y0 / (1 − y0 t), singular at t = 1/y0 | — |
 //! | [`NanAfter`] | y' = 1, then NaN | t | — |
+//! | [`VanDerPol`] | stiff Van der Pol, y2' = ((1 − y1²) y2 − y1)/ε (HW 1996, Eq. IV.1.5') | — (relaxation oscillation) | — |
+//! | [`Robertson`] | stiff chemical kinetics (HW 1996, Eq. IV.1.4) | — (y1 + y2 + y3 = 1) | — |
+//! | [`ProtheroRobinson`] | y' = λ (y − sin t) + cos t (HW 1996, Eq. IV.15.8') | sin t | — |
+
+use nalgebra::DMatrix;
 
 use super::{Direction, OdeSystem};
 
@@ -279,5 +284,107 @@ impl OdeSystem for NanAfter {
     }
     fn rhs(&mut self, t: f64, _y: &[f64], f: &mut [f64]) {
         f[0] = if t < self.at { 1.0 } else { f64::NAN };
+    }
+}
+
+/// Van der Pol's equation in the scaling of Hairer & Wanner (1996, Sect. IV.1, Eq. (1.5')),
+/// the problem of Hairer's driver `dr1_radau5.f`:
+/// y1' = y2, y2' = ((1 − y1²) y2 − y1)/ε; stiff for small ε (ε = 1e-6 in the driver, from
+/// [`VanDerPol::Y0`] on [0, 2]). Written as Hairer's `FVPOL` / `JVPOL` (same operations).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VanDerPol {
+    /// The stiffness parameter ε (dimensionless), > 0.
+    pub epsilon: f64,
+}
+
+impl VanDerPol {
+    /// Initial value of Hairer's driver: (2, −0.66) at t = 0.
+    pub const Y0: [f64; 2] = [2.0, -0.66];
+
+    /// The Jacobian ∂f/∂y at y (Hairer's `JVPOL`).
+    pub fn jacobian(&self, y: &[f64], jac: &mut DMatrix<f64>) {
+        jac[(0, 0)] = 0.0;
+        jac[(0, 1)] = 1.0;
+        jac[(1, 0)] = (-2.0 * y[0] * y[1] - 1.0) / self.epsilon;
+        jac[(1, 1)] = (1.0 - y[0] * y[0]) / self.epsilon;
+    }
+}
+
+impl OdeSystem for VanDerPol {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = y[1];
+        f[1] = ((1.0 - y[0] * y[0]) * y[1] - y[0]) / self.epsilon;
+    }
+}
+
+/// Robertson's chemical reaction (Hairer & Wanner 1996, Sect. IV.1, Eq. (1.4)):
+/// y1' = −0.04 y1 + 1e4 y2 y3, y3' = 3e7 y2², y2' = −y1' − y3', from (1, 0, 0); very stiff,
+/// on [0, 1e11] in Hairer's tests; y1 + y2 + y3 = 1 is conserved. Written as Hairer's test
+/// set (`F(2) = −F(1) − F(3)`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Robertson;
+
+impl Robertson {
+    /// Initial value (1, 0, 0) at t = 0.
+    pub const Y0: [f64; 3] = [1.0, 0.0, 0.0];
+
+    /// The Jacobian ∂f/∂y at y.
+    pub fn jacobian(y: &[f64], jac: &mut DMatrix<f64>) {
+        let prod1 = 1.0e4 * y[1];
+        let prod2 = 1.0e4 * y[2];
+        let prod3 = 6.0e7 * y[1];
+        jac[(0, 0)] = -0.04;
+        jac[(0, 1)] = prod2;
+        jac[(0, 2)] = prod1;
+        jac[(1, 0)] = 0.04;
+        jac[(1, 1)] = -prod2 - prod3;
+        jac[(1, 2)] = -prod1;
+        jac[(2, 0)] = 0.0;
+        jac[(2, 1)] = prod3;
+        jac[(2, 2)] = 0.0;
+    }
+}
+
+impl OdeSystem for Robertson {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = -0.04 * y[0] + 1.0e4 * y[1] * y[2];
+        f[2] = 3.0e7 * y[1] * y[1];
+        f[1] = -f[0] - f[2];
+    }
+}
+
+/// The Prothero–Robinson problem y' = λ (y − φ(t)) + φ'(t) with φ = sin (Hairer & Wanner
+/// 1996, Sect. IV.15, Eq. (15.8')): y = sin t from y(0) = 0, stiff for λ ≪ 0. The test of
+/// the stage order (order reduction) of implicit Runge–Kutta methods.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProtheroRobinson {
+    /// λ (1/units of t), < 0 for a stiff problem.
+    pub lambda: f64,
+}
+
+impl ProtheroRobinson {
+    /// The exact solution sin t (from y(0) = 0).
+    pub fn exact(t: f64) -> f64 {
+        t.sin()
+    }
+
+    /// The Jacobian ∂f/∂y = λ.
+    pub fn jacobian(&self, jac: &mut DMatrix<f64>) {
+        jac[(0, 0)] = self.lambda;
+    }
+}
+
+impl OdeSystem for ProtheroRobinson {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = self.lambda * (y[0] - t.sin()) + t.cos();
     }
 }

@@ -1,9 +1,9 @@
 //! The stepper: Hairer's main loop, one accepted step at a time, with dense output,
 //! event location and sampled output.
 
-use super::events::{brent, crosses};
 use super::options::Resolved;
 use super::output::SampleTimes;
+use super::tracking::{self, DenseStep, EventState};
 use super::{Direction, IntegrateError, Method, OdeSystem, Options, Stats, dop853, dopri5};
 
 /// Why [`Stepper::advance`] returned.
@@ -46,26 +46,6 @@ pub(crate) struct Work {
     pub atol: Vec<f64>,
 }
 
-/// Event-function bookkeeping.
-#[derive(Debug, Clone)]
-struct Events {
-    /// g at the start of the current step.
-    g_left: Vec<f64>,
-    /// g at the end of the current step.
-    g_right: Vec<f64>,
-    /// Scratch for g at interior points (root finding).
-    g_tmp: Vec<f64>,
-    /// g at the end of the quiet window after a (re)start, when it lies inside the step.
-    g_probe: Vec<f64>,
-    /// Scratch for y at interior points.
-    y_tmp: Vec<f64>,
-    /// Crossings before this time (in the direction of integration) belong to the
-    /// (re)start point and are not reported.
-    quiet_until: Option<f64>,
-    /// g_left is not known for the current point (after raw `step` calls).
-    stale: bool,
-}
-
 /// An explicit Runge–Kutta integrator (DOPRI5 or DOP853) that owns the state, one step of
 /// dense output and the statistics.
 ///
@@ -103,7 +83,7 @@ pub struct Stepper {
     has_step: bool,
     dense_ready: bool,
     w: Work,
-    ev: Events,
+    ev: EventState,
     stats: Stats,
 }
 
@@ -178,15 +158,7 @@ impl Stepper {
                 rtol,
                 atol,
             },
-            ev: Events {
-                g_left: vec![0.0; m],
-                g_right: vec![0.0; m],
-                g_tmp: vec![0.0; m],
-                g_probe: vec![0.0; m],
-                y_tmp: vec![0.0; n],
-                quiet_until: None,
-                stale: false,
-            },
+            ev: EventState::new(m, n),
             stats: Stats::default(),
         };
         s.start(sys)?;
@@ -267,14 +239,10 @@ impl Stepper {
     /// Evaluates g at the current point as the left values of the next step; after a
     /// (re)start (`quiet`) also opens the quiet window.
     fn reset_events(&mut self, sys: &mut impl OdeSystem, quiet: bool) {
-        if self.ev.g_left.is_empty() {
-            return;
+        let (t, p, tol) = (self.t, self.posneg, self.opts.event_tol);
+        if self.ev.reset(sys, t, &self.w.y, p, tol, quiet) {
+            self.stats.event_evaluations += 1;
         }
-        sys.events(self.t, &self.w.y, &mut self.ev.g_left);
-        self.stats.event_evaluations += 1;
-        self.ev.stale = false;
-        let w = 4.0 * f64::EPSILON * self.t.abs().max(1.0) + self.opts.event_tol;
-        self.ev.quiet_until = quiet.then_some(self.t + 10.0 * w * self.posneg);
     }
 
     /// Current time t (units of t).
@@ -397,53 +365,7 @@ impl Stepper {
         samples: &mut dyn SampleTimes,
         on_sample: &mut dyn FnMut(f64, &[f64]),
     ) -> Result<Stop, IntegrateError> {
-        if self.needs_restart {
-            self.restart_here(sys)?;
-        }
-        if self.ev.stale {
-            self.reset_events(sys, false);
-        }
-        let p = self.posneg;
-        while let Some(ts) = samples.peek() {
-            let d = (ts - self.t) * p;
-            if d > 4.0 * f64::EPSILON * self.t.abs().max(1.0) {
-                break;
-            }
-            if d.abs() <= 4.0 * f64::EPSILON * self.t.abs().max(1.0) {
-                on_sample(ts, &self.w.y);
-            }
-            samples.pop();
-        }
-        loop {
-            if self.finished {
-                self.ensure_dense(sys);
-                return Ok(Stop::Finished);
-            }
-            self.accepted_step(sys)?;
-            let event = self.find_event(sys);
-            let t_stop = event.map_or(self.t, |(_, te, _)| te);
-            self.emit_samples(sys, samples, on_sample, t_stop);
-            if let Some((index, time, direction)) = event {
-                self.ensure_dense(sys);
-                if (self.t - time) * p > 0.0 {
-                    self.dense_into_tmp(time);
-                    let Self { w, ev, .. } = self;
-                    w.y.copy_from_slice(&ev.y_tmp);
-                    self.t = time;
-                    self.finished = false;
-                }
-                self.needs_restart = true;
-                return Ok(Stop::Event {
-                    index,
-                    time,
-                    direction,
-                });
-            }
-            std::mem::swap(&mut self.ev.g_left, &mut self.ev.g_right);
-            if self.ev.quiet_until.is_some_and(|q| (q - self.t) * p <= 0.0) {
-                self.ev.quiet_until = None;
-            }
-        }
+        tracking::advance(self, sys, samples, on_sample)
     }
 
     /// Restart from the current point (after an event without an explicit restart).
@@ -564,128 +486,62 @@ impl Stepper {
         }
         self.dense_ready = true;
     }
+}
 
-    fn dense_into_tmp(&mut self, t: f64) {
+impl<S: OdeSystem> DenseStep<S> for Stepper {
+    fn posneg(&self) -> f64 {
+        self.posneg
+    }
+    fn event_tol(&self) -> f64 {
+        self.opts.event_tol
+    }
+    fn now(&self) -> f64 {
+        self.t
+    }
+    fn current(&self) -> &[f64] {
+        &self.w.y
+    }
+    fn step_start(&self) -> f64 {
+        self.t_old
+    }
+    fn done(&self) -> bool {
+        self.finished
+    }
+    fn must_restart(&self) -> bool {
+        self.needs_restart
+    }
+    fn restart_here(&mut self, sys: &mut S) -> Result<(), IntegrateError> {
+        Stepper::restart_here(self, sys)
+    }
+    fn accept_one(&mut self, sys: &mut S) -> Result<(), IntegrateError> {
+        Stepper::accepted_step(self, sys)
+    }
+    fn complete_dense(&mut self, sys: &mut S) {
+        Stepper::ensure_dense(self, sys)
+    }
+    fn dense_at(&self, t: f64, out: &mut [f64]) {
         dense_eval(
             self.opts.method,
             &self.w.cont,
             self.t_old,
             self.h_last,
             t,
-            &mut self.ev.y_tmp,
+            out,
         );
     }
-
-    /// Event check after an accepted step: evaluates g at the new point into `g_right`
-    /// and returns the earliest accepted crossing (index, time, direction).
-    fn find_event(&mut self, sys: &mut impl OdeSystem) -> Option<(usize, f64, Direction)> {
-        let m = self.ev.g_left.len();
-        if m == 0 {
-            return None;
-        }
-        let p = self.posneg;
-        let (t_old, t_new) = (self.t_old, self.t);
-        sys.events(t_new, &self.w.y, &mut self.ev.g_right);
-        self.stats.event_evaluations += 1;
-        // The quiet window after a (re)start, clipped to this step.
-        let quiet = self
-            .ev
-            .quiet_until
-            .filter(|&q| (q - t_old) * p > 0.0)
-            .map(|q| if (q - t_new) * p >= 0.0 { t_new } else { q });
-        let mut probe_done = false;
-        let mut best: Option<(usize, f64, Direction)> = None;
-        for i in 0..m {
-            let (mut ta, mut ga) = (t_old, self.ev.g_left[i]);
-            let gb = self.ev.g_right[i];
-            if ga == 0.0 || !crosses(ga, gb) {
-                continue;
-            }
-            if let Some(tq) = quiet {
-                // Is the sign change within the quiet window? Look at g(tq).
-                let covers_step = (tq - t_new) * p >= 0.0;
-                if !probe_done && !covers_step {
-                    self.ensure_dense(sys);
-                    self.dense_into_tmp(tq);
-                    sys.events(tq, &self.ev.y_tmp, &mut self.ev.g_probe);
-                    self.stats.event_evaluations += 1;
-                    probe_done = true;
-                }
-                let gq = if covers_step { gb } else { self.ev.g_probe[i] };
-                if crosses(ga, gq) {
-                    // The start point's own root: look only for a further crossing.
-                    if gq == 0.0 || !crosses(gq, gb) {
-                        continue;
-                    }
-                }
-                ta = tq;
-                ga = gq;
-            }
-            let direction = if ga < 0.0 {
-                Direction::Rising
-            } else {
-                Direction::Falling
-            };
-            if !sys.event_direction(i).accepts(direction) {
-                continue;
-            }
-            self.ensure_dense(sys);
-            let time = {
-                let Self {
-                    opts,
-                    w,
-                    ev,
-                    stats,
-                    t_old,
-                    h_last,
-                    ..
-                } = self;
-                let (method, cont, t_old, h_last) = (opts.method, &w.cont, *t_old, *h_last);
-                brent(
-                    |t| {
-                        dense_eval(method, cont, t_old, h_last, t, &mut ev.y_tmp);
-                        sys.events(t, &ev.y_tmp, &mut ev.g_tmp);
-                        stats.event_evaluations += 1;
-                        ev.g_tmp[i]
-                    },
-                    ta,
-                    t_new,
-                    ga,
-                    gb,
-                    opts.event_tol,
-                )
-            };
-            if best.is_none_or(|(_, tb, _)| (time - tb) * p < 0.0) {
-                best = Some((i, time, direction));
-            }
-        }
-        best
+    fn move_to(&mut self, t: f64, y: &[f64]) {
+        self.w.y.copy_from_slice(y);
+        self.t = t;
+        self.finished = false;
     }
-
-    /// Emits the samples in (t_old, t_stop].
-    fn emit_samples(
-        &mut self,
-        sys: &mut impl OdeSystem,
-        samples: &mut dyn SampleTimes,
-        on_sample: &mut dyn FnMut(f64, &[f64]),
-        t_stop: f64,
-    ) {
-        let p = self.posneg;
-        while let Some(ts) = samples.peek() {
-            if (ts - t_stop) * p > 0.0 {
-                break;
-            }
-            if (ts - self.t_old) * p > 0.0 {
-                if (ts - self.t) * p >= 0.0 {
-                    on_sample(ts, &self.w.y);
-                } else {
-                    self.ensure_dense(sys);
-                    self.dense_into_tmp(ts);
-                    on_sample(ts, &self.ev.y_tmp);
-                }
-            }
-            samples.pop();
-        }
+    fn set_must_restart(&mut self) {
+        self.needs_restart = true;
+    }
+    fn event_state(&mut self) -> &mut EventState {
+        &mut self.ev
+    }
+    fn stats_mut(&mut self) -> &mut Stats {
+        &mut self.stats
     }
 }
 
