@@ -1,11 +1,13 @@
 //! The `flexarm` command-line tool: impulsive and finite motion of a flexible arm.
 //!
 //! `main` returns an exit code from `run() -> anyhow::Result`: 0 on success, 1 when a
-//! simulation stopped early (its partial output written), 2 on any other error (bad
-//! input included), printing the error chain on one line.
+//! simulation stopped early (its partial output written) or some points of a sweep
+//! failed (their rows written), 2 on any other error (bad input, an output directory in
+//! use by another run included), printing the error chain on one line.
 
 mod commands;
 mod format;
+mod heartbeat;
 mod output;
 mod plot;
 
@@ -69,7 +71,8 @@ enum Command {
         quiet: bool,
     },
     /// The event (and with --simulate the finite motion) over a grid of scenario
-    /// parameters, in parallel: sweep.csv, resumable and shardable.
+    /// parameters, in parallel: sweep.csv, resumable and shardable; --merge joins the
+    /// shards' outputs.
     Sweep(commands::sweep::SweepArgs),
     /// The reproduction of the paper as one self-contained HTML page (DIR/index.html).
     Report(commands::report::ReportArgs),
@@ -106,11 +109,9 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(if e.is::<commands::simulate::Incomplete>() {
-                1
-            } else {
-                2
-            })
+            let partial =
+                e.is::<commands::simulate::Incomplete>() || e.is::<commands::sweep::PartlyFailed>();
+            ExitCode::from(if partial { 1 } else { 2 })
         }
     }
 }

@@ -102,15 +102,23 @@ fn prints_the_path_and_the_wall_time() {
         "{line}"
     );
     assert!(line.contains(" s (computations "), "{line}");
-    let leftovers: Vec<_> = fs::read_dir(&r.dir)
+    let mut leftovers: Vec<_> = fs::read_dir(&r.dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
+    leftovers.sort();
     assert_eq!(
         leftovers,
-        ["index.html"],
-        "only the page, no temporary file"
+        [".flexarm.lock", "index.html"],
+        "only the page and the directory's lock, no temporary file"
     );
+    // Nor a staging directory beside it.
+    let siblings: Vec<_> = fs::read_dir(r.dir.parent().unwrap())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(siblings.is_empty(), "{siblings:?}");
 }
 
 #[test]
@@ -310,8 +318,8 @@ fn the_finite_motion_converges_in_n_for_every_initial_state() {
     );
     assert!(m.contains("Relative to N = 20, N = 10 differs"));
     // The integrators: the paper scenario's runs and the mesh study by the exact
-    // propagator (integrator = "auto"), the nonlinear models of Section 9 by DOP853.
-    let used = "the exact propagator in Sections 6, 7, 8 and 9, DOP853 in Section 9";
+    // propagator (integrator = "auto"), the nonlinear models of Section 9 by RADAU5.
+    let used = "the exact propagator in Sections 6, 7, 8 and 9, RADAU5 in Section 9";
     assert!(section(html, "about").contains(used));
     assert!(section(html, "parameters").contains(used));
 }

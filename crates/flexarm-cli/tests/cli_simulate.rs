@@ -386,10 +386,11 @@ fn the_integrator_option_overrides_the_file_and_summary_json_records_the_method(
         (&path, Some("dop853"), "dop853"),
         (&path, Some("dopri5"), "dopri5"),
         (&path, Some("exact"), "exact"),
+        (&path, Some("radau5"), "radau5"),
         // auto: exact on the linear model with a free hub; on the spin-up (a prescribed
-        // hub, the stiffened model) the exact propagator cannot serve, DOP853 does.
+        // hub, the stiffened model) the exact propagator cannot serve, RADAU5 does.
         (&path, Some("auto"), "exact"),
-        (&kane, Some("auto"), "dop853"),
+        (&kane, Some("auto"), "radau5"),
     ];
     for (i, (file, option, used)) in cases.into_iter().enumerate() {
         let out_dir = format!("out-{i}");
@@ -528,7 +529,7 @@ fn exact_where_it_cannot_serve_exits_2_naming_the_key_or_the_option() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("--integrator") && stderr.contains("auto, exact, dopri5, dop853"),
+        stderr.contains("--integrator") && stderr.contains("auto, exact, dopri5, dop853, radau5"),
         "{stderr}"
     );
     assert!(!dir.join("never").exists());

@@ -1,6 +1,12 @@
 //! `flexarm modes`: natural frequencies of the arm after the scenario's event, exact
 //! (continuous beam) and finite-element side by side, with errors and observed orders;
 //! optionally the spinning arm and mode-shape plots.
+//!
+//! `--spin-rate Ω` is refused when the dimensionless spin λ = Ω sqrt(ρA l⁴/EI) exceeds
+//! [`MAX_SPIN_PARAMETER`]: the exact rotating-beam solver's cost grows as λ² (≈ 1 s at
+//! λ = 100, 25 s at λ = 1000 for five modes), and beyond λ ≈ 100 the centrifugally
+//! stiffened modes are far from what a mesh of the allowed sizes resolves. `--out DIR` is
+//! locked for the run like every output directory ([`crate::output`]).
 
 use super::{check_elements, load_scenario};
 use crate::format::{num, opt, table};
@@ -43,6 +49,9 @@ pub struct ModesArgs {
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
 }
+
+/// Largest dimensionless spin λ = Ω sqrt(ρA l⁴/EI) of `--spin-rate` (module docs).
+pub const MAX_SPIN_PARAMETER: f64 = 100.0;
 
 /// Errors at or below this are the exact frequencies' own rounding: no order from them.
 const ROUND_OFF: f64 = 1e-13;
@@ -154,6 +163,23 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         tip_mass,
     };
     let source = &scenario.source_name;
+    if let Some(omega) = args.spin_rate {
+        let lambda = beam.spin_parameter(omega);
+        if lambda.is_nan() || lambda > MAX_SPIN_PARAMETER {
+            bail!(
+                "--spin-rate {omega}: the dimensionless spin λ = Ω sqrt(ρA l⁴/EI) = {} of \
+                 {source} exceeds {MAX_SPIN_PARAMETER}, the most the rotating-beam solver \
+                 resolves (its cost grows as λ²; at most Ω = {} rad/s for this arm)",
+                num(lambda, 4),
+                num(MAX_SPIN_PARAMETER * beam.frequency_scale(), 4)
+            );
+        }
+    }
+    let _lock = args
+        .out
+        .as_deref()
+        .map(crate::output::OutputDir::lock)
+        .transpose()?;
     let count = args.count;
     let exact = |root: Root| {
         natural_frequencies(&beam, root, count)

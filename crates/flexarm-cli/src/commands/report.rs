@@ -1,5 +1,8 @@
 //! `flexarm report`: the reproduction of the paper as one self-contained HTML page,
-//! `DIR/index.html` (default `out/report`), written atomically.
+//! `DIR/index.html` (default `out/report`). DIR is locked for the run, and the page is
+//! written into a hidden sibling directory swapped in whole at the end
+//! ([`crate::output`]), so DIR holds the previous page or the new one; it must hold
+//! nothing else.
 //!
 //! Everything is computed from the built-in paper scenario ([`Scenario::paper`]) when
 //! the command runs, the independent pieces in parallel ([`compute`]):
@@ -29,8 +32,8 @@ mod compute;
 mod html;
 mod sections;
 
-use crate::output::write_atomic;
-use anyhow::{Context, Result, bail};
+use crate::output::{OutputDir, write_atomic};
+use anyhow::Result;
 use std::path::PathBuf;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
@@ -50,15 +53,13 @@ pub struct ReportArgs {
 pub fn run(args: &ReportArgs) -> Result<()> {
     let started = Instant::now();
     // Fail before the computations, not after them, when the page cannot go anywhere.
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create output directory {}", args.out.display()))?;
-    if !args.out.is_dir() {
-        bail!("output path {} is not a directory", args.out.display());
-    }
+    let mut dir = OutputDir::lock(&args.out)?;
+    let staging = dir.stage("report", &["index.html".to_string()])?;
     let results = compute::all(args.quick)?;
     let page = render(&results, env!("CARGO_PKG_VERSION"), &report_date())?;
+    write_atomic(&staging.path().join("index.html"), page.as_bytes())?;
+    dir.commit(staging)?;
     let path = args.out.join("index.html");
-    write_atomic(&path, page.as_bytes())?;
     println!(
         "wrote {} ({} kB) in {:.2} s (computations {:.2} s on {} threads{})",
         path.display(),

@@ -1,7 +1,7 @@
 //! `flexarm simulate`: the finite motion after the event (the paper's Section 5,
 //! Figs. 2–3), written to an output directory.
 //!
-//! Files, each written atomically (a reader never sees half a file):
+//! Files (the result set; all or nothing, see below):
 //!
 //! * `trajectory.csv`: a header row, then one row per sample (the scenario's
 //!   `simulation.sample_rate`, t = 0 to `simulation.duration`). Columns and units:
@@ -28,10 +28,11 @@
 //!   Numbers are printed in Rust's shortest round-trip form (plain, or with an
 //!   exponent outside [1e-4, 1e15)), so they read back bit for bit.
 //! * `summary.json`: the library's [`Summary`] (the method used, `integrator`: "exact",
-//!   "dopri5" or "dop853", with `integrator = "auto"` resolved; what `tolerances` meant;
+//!   "dopri5", "dop853" or "radau5", with `integrator = "auto"` resolved; what `tolerances` meant;
 //!   solver statistics, `phases` and `events`, extremes, drifts and balance errors,
 //!   `failure`), plus `scenario`, `duration_s`, `sample_rate` and `command_wall_time_s`.
-//!   Written last: its presence means the run's files are complete.
+//!   Its `samples` is the number of `trajectory.csv`'s rows; `final_time`, the time
+//!   reached, is that of the last row when the run completes.
 //! * `tip-deflection`, `joint-angle`, `energy`, `friction` as PNG and SVG: the tip
 //!   deflection (mm) over the first second (the paper's Fig. 2), the joint angle (deg)
 //!   with the stuck intervals marked (Fig. 3), the energies (J) and the friction
@@ -43,12 +44,21 @@
 //!
 //! When the integration stops early, everything computed up to there is still written,
 //! and the command returns an [`Incomplete`] error, which `main` maps to exit status 1.
+//!
+//! The output directory has one writer: a second `simulate` (or any command) into it
+//! while this one runs fails at once with exit status 2. The result set is written into
+//! a hidden sibling directory and swapped in whole at the end ([`crate::output`]): after
+//! any interruption, DIR holds the previous run's complete set or this run's. So DIR must
+//! hold nothing but these files (a foreign file is refused, not replaced). Off a terminal,
+//! a heartbeat line on stderr every few seconds shows a long run is alive
+//! ([`crate::heartbeat`]).
 
 use super::{check_elements, load_scenario};
 use crate::format::num;
-use crate::output::write_atomic;
+use crate::heartbeat::{self, Heartbeat};
+use crate::output::{OutputDir, write_atomic};
 use crate::plot::{Chart, Series, Style, write_png_and_svg};
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use flexarm::dynamics::{Integrator, Sample, SimulationRun, SimulationSettings, Summary, simulate};
 use flexarm::friction::Friction;
@@ -57,6 +67,8 @@ use serde_json::json;
 use std::fmt::{self, Write as _};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 /// The integration stopped before the end; the partial output was written.
@@ -111,12 +123,23 @@ pub const COLUMNS: [&str; 17] = [
 /// The plots, by file stem.
 pub const PLOTS: [&str; 4] = ["tip-deflection", "joint-angle", "energy", "friction"];
 
+/// The names of the files of a result set (all of them for a complete run).
+pub fn result_files() -> Vec<String> {
+    let mut files = vec!["trajectory.csv".to_string(), "summary.json".to_string()];
+    for stem in PLOTS {
+        files.push(format!("{stem}.png"));
+        files.push(format!("{stem}.svg"));
+    }
+    files
+}
+
 /// The values of `--integrator`, as in `simulation.integrator`.
-pub const INTEGRATORS: [Integrator; 4] = [
+pub const INTEGRATORS: [Integrator; 5] = [
     Integrator::Auto,
     Integrator::Exact,
     Integrator::Dopri5,
     Integrator::Dop853,
+    Integrator::Radau5,
 ];
 
 /// The parser of `--integrator NAME`: one of the [`INTEGRATORS`] by its scenario-file name.
@@ -154,33 +177,39 @@ pub fn run(
         }
     }
     // Fail before the integration, not after it, when the output cannot go anywhere.
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output directory {}", out.display()))?;
-    if !out.is_dir() {
-        bail!("output path {} is not a directory", out.display());
-    }
+    let mut dir = OutputDir::lock(out)?;
+    let staging = dir.stage("simulate", &result_files())?;
     let settings = scenario.motion.settings;
 
     let bar = progress_bar(settings.duration, quiet);
+    // The time reached, as f64 bits, for the heartbeat.
+    let reached = Arc::new(AtomicU64::new(0));
+    let beat = {
+        let reached = Arc::clone(&reached);
+        let duration = short(settings.duration, 6);
+        Heartbeat::start(quiet, move |elapsed| {
+            let t = f64::from_bits(reached.load(Ordering::Relaxed));
+            format!(
+                "flexarm simulate: running for {}, t = {} s of {duration} s reached",
+                heartbeat::elapsed(elapsed),
+                short(t, 6)
+            )
+        })
+    };
     let result = simulate(&scenario.problem, n, &scenario.motion, &mut |t| {
+        reached.store(t.to_bits(), Ordering::Relaxed);
         bar.set_position(millis(t));
         bar.set_message(format!("t = {t:.3} s"));
     });
+    drop(beat);
     bar.finish_and_clear();
     // The library's error repeats its source in its message: print it once.
     let run = result.map_err(|e| anyhow!("{}: simulation: {e}", scenario.source_name))?;
     let s = &run.summary;
 
-    // A summary left by an earlier run would vouch for files this run replaces.
-    let summary_path = out.join("summary.json");
-    match std::fs::remove_file(&summary_path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            return Err(e).with_context(|| format!("cannot replace {}", summary_path.display()));
-        }
-        _ => {}
-    }
+    let new = staging.path();
     let csv = trajectory_csv(&run.samples);
-    write_atomic(&out.join("trajectory.csv"), csv.as_bytes())?;
+    write_atomic(&new.join("trajectory.csv"), csv.as_bytes())?;
     let span = Span::of(&run, settings.duration, path.is_none());
     let charts = [
         tip_chart(&run.samples, &span),
@@ -191,7 +220,7 @@ pub fn run(
     let mut not_plotted = Vec::new();
     for (chart, stem) in charts.into_iter().zip(PLOTS) {
         let written = match drawable(chart) {
-            Some(chart) => write_png_and_svg(&chart, out, stem),
+            Some(chart) => write_png_and_svg(&chart, new, stem),
             None => Err(anyhow!("no finite values")),
         };
         if let Err(e) = written {
@@ -200,7 +229,7 @@ pub fn run(
                 return Err(e);
             }
             for ext in ["png", "svg"] {
-                let _ = std::fs::remove_file(out.join(format!("{stem}.{ext}")));
+                let _ = std::fs::remove_file(new.join(format!("{stem}.{ext}")));
             }
             not_plotted.push(format!("{stem} ({e:#})"));
         }
@@ -213,7 +242,8 @@ pub fn run(
     v["sample_rate"] = json!(settings.sample_rate);
     v["command_wall_time_s"] = json!(wall);
     let text = serde_json::to_string_pretty(&v)? + "\n";
-    write_atomic(&summary_path, text.as_bytes())?;
+    write_atomic(&new.join("summary.json"), text.as_bytes())?;
+    dir.commit(staging)?;
 
     print_summary(&scenario.source_name, s, &settings, wall, out, &not_plotted);
     match &s.failure {

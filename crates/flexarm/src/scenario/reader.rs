@@ -6,6 +6,11 @@ use super::ScenarioError;
 use crate::model::Polynomial;
 use toml::{Table, Value};
 
+/// Most coefficients of a polynomial key (`pre_impact.deflection`,
+/// `pre_impact.deflection_rate`, `event.impulses.distributed`): degree 99. Products of
+/// polynomials cost the square of their length, and no smooth field needs more terms.
+pub(crate) const MAX_POLYNOMIAL_TERMS: usize = 100;
+
 /// A numeric range constraint, with the unit for the message.
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum Range {
@@ -210,7 +215,7 @@ impl<'a> Section<'a> {
                 .iter()
                 .find(|c| **c == s.as_str())
                 .copied()
-                .ok_or_else(|| self.error(key, format!("= \"{s}\": must be one of {list}"))),
+                .ok_or_else(|| self.error(key, format!("= {}: must be one of {list}", quoted(s)))),
             other => Err(self.error(
                 key,
                 format!("expected one of {list}, found {}", type_name(other)),
@@ -249,10 +254,19 @@ impl<'a> Section<'a> {
         self.pair_or(key, [0.0; 2], unit)
     }
 
-    /// Polynomial coefficients c_0, c_1, ... (default: zero).
+    /// Polynomial coefficients c_0, c_1, ... (default: zero), at most
+    /// [`MAX_POLYNOMIAL_TERMS`] of them.
     pub(crate) fn polynomial(&self, key: &str, unit: &str) -> Result<Polynomial, ScenarioError> {
         match self.get(key) {
             None => Ok(Polynomial::zero()),
+            Some(Value::Array(items)) if items.len() > MAX_POLYNOMIAL_TERMS => Err(self.error(
+                key,
+                format!(
+                    "has {} coefficients: at most {MAX_POLYNOMIAL_TERMS} (degree {}) are allowed",
+                    items.len(),
+                    MAX_POLYNOMIAL_TERMS - 1
+                ),
+            )),
             Some(v) => Ok(Polynomial::new(self.numbers(key, v, unit)?)),
         }
     }
@@ -298,13 +312,35 @@ impl<'a> Section<'a> {
         for key in self.table.keys() {
             if !allowed.contains(&key.as_str()) {
                 return Err(self.error(
-                    key,
+                    &bare_or_quoted(key),
                     format!("unknown key (allowed here: {})", allowed.join(", ")),
                 ));
             }
         }
         Ok(())
     }
+}
+
+/// A string from the file for a one-line message: in double quotes, control characters
+/// escaped, cut after 40 characters.
+fn quoted(text: &str) -> String {
+    const SHOWN: usize = 40;
+    let cut: String = text.chars().take(SHOWN).collect();
+    let more = if text.chars().nth(SHOWN).is_some() {
+        "…"
+    } else {
+        ""
+    };
+    format!("{cut:?}{more}")
+}
+
+/// A key as TOML writes it: bare when it can be, else [`quoted`].
+fn bare_or_quoted(key: &str) -> String {
+    let bare = !key.is_empty()
+        && key
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
+    if bare { key.to_string() } else { quoted(key) }
 }
 
 fn type_name(v: &Value) -> &'static str {

@@ -194,8 +194,8 @@ fn jobs(s: &Scenario, kane: &Scenario, duration: f64) -> (Vec<Job>, usize, usize
     let with_model = |model: Model| {
         let mut m = motion;
         m.settings.model = model;
-        // The nonlinear models need an explicit integrator: where the scenario asks for
-        // "exact", they take what "auto" gives them (DOP853).
+        // The nonlinear models cannot be propagated exactly: where the scenario asks for
+        // "exact", they take what "auto" gives them (RADAU5).
         if m.propagation().is_err() {
             m.settings.integrator = Integrator::Auto;
         }

@@ -175,7 +175,7 @@ fn section_list(numbers: &[usize]) -> String {
     }
 }
 
-/// Which method computed the runs of which sections, from the runs' summaries: "DOP853
+/// Which method computed the runs of which sections, from the runs' summaries: "RADAU5
 /// in Sections 6, 8 and 9, the exact propagator in Section 7".
 fn integrator_use_text(r: &Results) -> String {
     let mut used: Vec<(&'static str, Vec<usize>)> = Vec::new();
@@ -197,6 +197,7 @@ fn integrator_use_text(r: &Results) -> String {
             let method = match *name {
                 "exact" => "the exact propagator",
                 "dopri5" => "DOPRI5",
+                "radau5" => "RADAU5",
                 _ => "DOP853",
             };
             format!("{method} in {}", section_list(numbers))
@@ -457,6 +458,7 @@ pub fn parameters(r: &Results) -> String {
                 "{}{auto}, rtol = {}, atol = {}",
                 match explicit {
                     "dopri5" => "DOPRI5, Dormand–Prince 5(4)",
+                    "radau5" => "RADAU5, Radau IIA of order 5 (implicit)",
                     _ => "DOP853, Dormand–Prince 8(5,3)",
                 },
                 sci(settings.rtol, 2),

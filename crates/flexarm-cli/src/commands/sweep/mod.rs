@@ -4,6 +4,7 @@
 //! ```text
 //! flexarm sweep SCENARIO --set KEY=START:STOP:COUNT [--set KEY=v1,v2,...] --out DIR
 //!               [--simulate] [--elements N] [--threads N] [--shard I/N] [--plot OUTPUT:KEY]
+//! flexarm sweep --merge SHARD_DIR... --out DIR [--plot OUTPUT:KEY]
 //! ```
 //!
 //! # The grid
@@ -17,16 +18,24 @@
 //! validated before anything runs: an invalid point is an error naming the point, its
 //! values, the key and what is wrong. `--shard I/N` runs the points whose index is
 //! ≡ I − 1 (mod N). Points run in parallel on a rayon pool of `--threads` threads (all
-//! cores by default). A point whose solution fails (an indeterminate event, say) stops
-//! the sweep with an error naming it; the rows already written stay.
+//! cores by default), capped by the cores and by the points to run (the summary says
+//! how many ran). A point whose solution fails (an indeterminate event, say) stops the
+//! sweep with an error naming it (exit status 2); the rows already written stay. A
+//! point whose integration stops early (`--simulate`) is a row like the others, with
+//! the reason in its `simulation_failure` cell: when the sweep ends with such points,
+//! it says how many and exits with status 1.
 //!
 //! # Files in DIR
 //!
-//! * `sweep.json`, written atomically at the start: the sweep's definition — `format`
-//!   (1), `scenario` (its canonical path), `scenario_fnv1a64` (FNV-1a hash of the file's
-//!   bytes), `set` (per axis: `key`, `grid` as given, `values` as written in the CSV),
-//!   `simulate`, `elements` (`--elements`, or null), `shard` ("I/N", "1/1" without
-//!   `--shard`), `points` (the whole grid) and `shard_points` (this run's share).
+//! * `sweep.json`, written atomically at the start and again at the end: the sweep's
+//!   definition — `format` (1), `scenario` (the canonical path of the file this run
+//!   read), `scenario_fnv1a64` (FNV-1a hash of the file's bytes), `set` (per axis:
+//!   `key`, `grid` as given, `values` as written in the CSV), `simulate`, `elements`
+//!   (`--elements`, or null), `shard` ("I/N", "1/1" without `--shard`), `points` (the
+//!   whole grid) and `shard_points` (this run's share) — and its state: `complete`
+//!   (false until every point of the shard has its row in the sorted `sweep.csv` and
+//!   the plots are drawn), `failed_points` (rows with a `simulation_failure`, counted
+//!   when complete), and for a merge `merged_from` (the shard directories).
 //! * `sweep.csv`: a header, then one row per point. Columns: `point`, the swept keys in
 //!   `--set` order, `continuous_<q>` for the 12 quantities q = `joint_rate` (rad/s),
 //!   `tip_rate` (m/s), `object_velocity_x`, `object_velocity_y` (m/s),
@@ -40,6 +49,8 @@
 //!   exponent outside [1e-4, 1e15)), so they read back bit for bit.
 //! * `sweep-<OUTPUT>-vs-<KEY>.png` and `.svg` for each `--plot OUTPUT:KEY`: the column
 //!   against the swept key, one series per combination of the other swept keys.
+//! * `.flexarm.lock`: the directory's lock. A second sweep (or any command) into DIR
+//!   while this one runs fails at once, exit status 2, naming DIR.
 //!
 //! # Writing and resuming
 //!
@@ -47,30 +58,45 @@
 //! finishes (in completion order), so a killed run loses at most the row being written.
 //! When every point of the run is done, `sweep.csv` is rewritten atomically sorted by
 //! point index: the same grid gives a byte-identical file whatever the thread count,
-//! and whether or not it was interrupted. Shards' files, concatenated with one header
-//! and sorted, equal the whole sweep's file.
+//! and whether or not it was interrupted. Off a terminal, a heartbeat line on stderr
+//! every few seconds says how many points are done ([`crate::heartbeat`]).
 //!
 //! If `DIR/sweep.csv` exists, the run resumes it:
-//! 1. `DIR/sweep.json` must exist and hold the same definition (scenario path and hash,
-//!    swept keys and values, `--simulate`, `--elements`, `--shard`; not `--threads`),
-//!    or the command refuses, saying what differs.
+//! 1. `DIR/sweep.json` must exist and hold the same definition (the scenario's
+//!    contents — under any path: a sweep moves between machines —, swept keys and
+//!    values, `--simulate`, `--elements`, `--shard`; not `--threads`), or the command
+//!    refuses, saying what differs.
 //! 2. The header must be this sweep's. Every complete row must be a point of this sweep
 //!    and shard, with its index and swept values, at most once; otherwise it is an error.
 //!    The last line is dropped if it has no final newline or the wrong number of fields
 //!    (a run killed while writing it), and the file is cut after the last good row.
 //! 3. Only the missing points run; their rows are appended, then the file is sorted.
 //!
+//! # Merging shards
+//!
+//! `flexarm sweep --merge A B ... --out DIR` joins the outputs of the shards of one
+//! sweep (`--shard 1/N` … `N/N`, run anywhere) into one `DIR/sweep.csv`, byte for byte
+//! the file the whole sweep gives in one run, and a `sweep.json` of the whole sweep
+//! (`shard` "1/1", `complete`), which a later `flexarm sweep` with the same arguments
+//! resumes as finished. Checks, each an error naming the directory: every input is a
+//! complete sweep (its `sweep.json` says so and `sweep.csv` has exactly its shard's
+//! rows, each valid as on resume); all have the same definition (scenario contents,
+//! swept keys and values, `--simulate`, `--elements`); no point is in two inputs, and
+//! none is missing. DIR must not hold a sweep already.
+//!
 //! Test hook: with the environment variable `FLEXARM_SWEEP_ABORT_AFTER=k`, the process
 //! exits abruptly (`std::process::exit(137)`, no cleanup, like a kill) right after the
 //! k-th row of this run is flushed. The tests use it to interrupt a sweep deterministically.
 
 mod grid;
+mod merge;
 mod plots;
 mod table;
 
-use super::check_elements;
+use super::{check_elements, cores, read_scenario_text, worker_threads};
 use crate::format::num;
-use crate::output::write_atomic;
+use crate::heartbeat::{self, Heartbeat};
+use crate::output::{OutputDir, write_atomic};
 use crate::plot::write_png_and_svg;
 use anyhow::{Context, Result, anyhow, bail};
 use flexarm::dynamics::simulate;
@@ -81,10 +107,12 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use plots::PlotSpec;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::fmt;
 use std::fs::{self, OpenOptions};
 use std::io::{BufWriter, IsTerminal, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use table::Existing;
 
@@ -95,10 +123,15 @@ pub const ABORT_AFTER_VAR: &str = "FLEXARM_SWEEP_ABORT_AFTER";
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
     /// Scenario file (TOML) the grid edits.
-    scenario: PathBuf,
+    #[arg(required_unless_present = "merge")]
+    scenario: Option<PathBuf>,
     /// A swept key: KEY=START:STOP:COUNT (COUNT values, ends included) or KEY=v1,v2,...
     /// Repeat for a Cartesian product (the first varies slowest).
-    #[arg(long = "set", value_name = "KEY=GRID", required = true)]
+    #[arg(
+        long = "set",
+        value_name = "KEY=GRID",
+        required_unless_present = "merge"
+    )]
     set: Vec<String>,
     /// Output directory (sweep.csv, sweep.json, plots); an existing sweep there is resumed.
     #[arg(long, value_name = "DIR")]
@@ -109,7 +142,7 @@ pub struct SweepArgs {
     /// Number of finite elements at every point (overrides discretization.elements).
     #[arg(long)]
     elements: Option<usize>,
-    /// Worker threads (default: all cores).
+    /// Worker threads (default: all cores; capped by the cores and the points to run).
     #[arg(long)]
     threads: Option<usize>,
     /// Run only the points with index ≡ I − 1 (mod N).
@@ -118,10 +151,45 @@ pub struct SweepArgs {
     /// Plot an output column against a swept key: OUTPUT:KEY (repeatable).
     #[arg(long, value_name = "OUTPUT:KEY")]
     plot: Vec<String>,
-    /// No progress bar.
+    /// Merge the outputs of a sweep's shards (directories) into --out, instead of running.
+    #[arg(
+        long,
+        value_name = "SHARD_DIR",
+        num_args = 1..,
+        conflicts_with_all = ["scenario", "set", "simulate", "elements", "threads", "shard"]
+    )]
+    merge: Vec<PathBuf>,
+    /// No progress bar, no heartbeat.
     #[arg(long)]
     quiet: bool,
 }
+
+/// Some points' integration stopped early: their rows are written, with the reason in
+/// the `simulation_failure` column. `main` maps it to exit status 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PartlyFailed {
+    /// Points whose simulation failed.
+    pub failed: usize,
+    /// Points in the file.
+    pub points: usize,
+    /// The sweep's CSV file.
+    pub csv: PathBuf,
+}
+
+impl fmt::Display for PartlyFailed {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} of {} points failed: their simulation stopped early; the reasons are in the \
+             simulation_failure column of {}",
+            self.failed,
+            self.points,
+            self.csv.display()
+        )
+    }
+}
+
+impl std::error::Error for PartlyFailed {}
 
 /// One grid point of this run, validated.
 struct Point {
@@ -132,7 +200,7 @@ struct Point {
     elements: usize,
 }
 
-/// What the sweep is, as stored in sweep.json (module docs).
+/// What the sweep is, and how far it got, as stored in sweep.json (module docs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Definition {
     format: u32,
@@ -144,6 +212,15 @@ struct Definition {
     shard: String,
     points: usize,
     shard_points: usize,
+    /// Every point of the shard has its row, sorted, and the plots are drawn.
+    #[serde(default)]
+    complete: bool,
+    /// Rows with a simulation failure (when complete).
+    #[serde(default)]
+    failed_points: usize,
+    /// The shard directories of a merge.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    merged_from: Vec<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -154,9 +231,18 @@ struct AxisRecord {
 }
 
 impl Definition {
-    /// What differs from `stored`, one phrase each (the grid's spelling does not count,
-    /// its values do).
+    /// What differs from `stored`, one phrase each (the scenario's path and the grid's
+    /// spelling do not count; the scenario's contents and the grid's values do).
     fn differences(&self, stored: &Definition) -> Vec<String> {
+        let mut d = self.grid_differences(stored);
+        if stored.shard != self.shard {
+            d.push(format!("--shard was {}, now {}", stored.shard, self.shard));
+        }
+        d
+    }
+
+    /// The differences that make two outputs parts of different sweeps (all but the shard).
+    fn grid_differences(&self, stored: &Definition) -> Vec<String> {
         let mut d = Vec::new();
         let mut differ = |what: &str, was: String, now: String| {
             if was != now {
@@ -164,7 +250,6 @@ impl Definition {
             }
         };
         differ("format", stored.format.to_string(), self.format.to_string());
-        differ("scenario", stored.scenario.clone(), self.scenario.clone());
         differ(
             "the scenario's contents (FNV-1a hash)",
             stored.scenario_fnv1a64.clone(),
@@ -188,13 +273,41 @@ impl Definition {
             elements(stored.elements),
             elements(self.elements),
         );
-        differ("--shard", stored.shard.clone(), self.shard.clone());
         d
+    }
+
+    /// The grid the definition's axes describe.
+    fn grid(&self) -> Result<Grid> {
+        let axes = self
+            .set
+            .iter()
+            .map(|a| {
+                let values = a
+                    .values
+                    .iter()
+                    .map(|v| v.parse::<f64>().ok().filter(|x| x.is_finite()))
+                    .collect::<Option<Vec<f64>>>()
+                    .with_context(|| format!("the values of {} are not numbers", a.key))?;
+                Ok(Axis {
+                    key: a.key.clone(),
+                    spec: a.grid.clone(),
+                    values,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let grid = Grid::new(axes)?;
+        if grid.len != self.points {
+            bail!("its grid has {} points, it says {}", grid.len, self.points);
+        }
+        Ok(grid)
     }
 }
 
 /// Runs the command.
 pub fn run(args: &SweepArgs) -> Result<()> {
+    if !args.merge.is_empty() {
+        return merge::run(&args.merge, &args.out, &args.plot);
+    }
     let started = Instant::now();
     let axes = args
         .set
@@ -224,29 +337,31 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         .map(|p| PlotSpec::parse(p, &header, &keys))
         .collect::<Result<Vec<_>>>()?;
 
-    let path = &args.scenario;
+    let path = args
+        .scenario
+        .as_ref()
+        .context("give the SCENARIO file to sweep")?;
     let name = path.display().to_string();
-    let text = fs::read(path).map_err(|e| anyhow!("{name}: cannot read: {e}"))?;
+    let text = read_scenario_text(path)?;
     let base = parse_table(&text, &name)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .context("cannot start the worker threads")?;
-    let points = pool.install(|| validate(&grid, shard, &base, &name, args.elements))?;
+    let pool = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .context("cannot start the worker threads")
+    };
+    let points = pool(worker_threads(args.threads, grid.len))?
+        .install(|| validate(&grid, shard, &base, &name, args.elements))?;
 
     let out = &args.out;
-    fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output directory {}", out.display()))?;
-    if !out.is_dir() {
-        bail!("output path {} is not a directory", out.display());
-    }
-    let definition = Definition {
+    let _lock = OutputDir::lock(out)?;
+    let mut definition = Definition {
         format: 1,
         scenario: fs::canonicalize(path)
             .unwrap_or_else(|_| path.clone())
             .display()
             .to_string(),
-        scenario_fnv1a64: format!("{:016x}", fnv1a64(&text)),
+        scenario_fnv1a64: format!("{:016x}", fnv1a64(text.as_bytes())),
         set: grid
             .axes
             .iter()
@@ -261,6 +376,9 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         shard: shard.to_string(),
         points: grid.len,
         shard_points: points.len(),
+        complete: false,
+        failed_points: 0,
+        merged_from: Vec::new(),
     };
     let csv_path = out.join("sweep.csv");
     let json_path = out.join("sweep.json");
@@ -275,8 +393,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     } else {
         Existing::default()
     };
-    let json = serde_json::to_string_pretty(&definition)? + "\n";
-    write_atomic(&json_path, json.as_bytes())?;
+    write_definition(&json_path, &definition)?;
 
     let done: std::collections::HashSet<usize> = existing.rows.iter().map(|r| r.0).collect();
     let todo: Vec<&Point> = points.iter().filter(|p| !done.contains(&p.index)).collect();
@@ -290,8 +407,20 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             .and_then(|v| v.parse().ok()),
         path: csv_path.clone(),
     });
-    let threads = pool.current_num_threads();
-    let result = pool.install(|| {
+    let threads = worker_threads(args.threads, todo.len());
+    let finished = Arc::new(AtomicUsize::new(0));
+    let beat = {
+        let finished = Arc::clone(&finished);
+        let total = todo.len();
+        Heartbeat::start(args.quiet, move |elapsed| {
+            format!(
+                "flexarm sweep: running for {}, {} of {total} points done",
+                heartbeat::elapsed(elapsed),
+                finished.load(Ordering::Relaxed)
+            )
+        })
+    };
+    let result = pool(threads)?.install(|| {
         todo.par_iter().try_for_each(|p| {
             let line = evaluate(p, args.simulate).with_context(|| {
                 format!(
@@ -304,10 +433,12 @@ pub fn run(args: &SweepArgs) -> Result<()> {
                 .lock()
                 .unwrap_or_else(|e| e.into_inner())
                 .push(p.index, line)?;
+            finished.fetch_add(1, Ordering::Relaxed);
             bar.inc(1);
             Ok::<(), anyhow::Error>(())
         })
     });
+    drop(beat);
     bar.finish_and_clear();
     let run_now = writer.into_inner().unwrap_or_else(|e| e.into_inner()).rows;
     result?;
@@ -317,34 +448,80 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     rows.sort_by_key(|r| r.0);
     let ran = rows.len() - resumed;
     let lines: Vec<String> = rows.into_iter().map(|r| r.1).collect();
-    let mut csv =
-        String::with_capacity(header_line.len() + 1 + lines.iter().map(String::len).sum::<usize>());
-    csv.push_str(&header_line);
-    csv.push('\n');
-    lines.iter().for_each(|l| csv.push_str(l));
-    write_atomic(&csv_path, csv.as_bytes())?;
+    write_csv(&csv_path, &header_line, &lines)?;
 
     let source = path
         .file_name()
         .map_or(name.clone(), |f| f.to_string_lossy().into_owned());
     let (plotted, not_plotted) = write_plots(&plot_specs, &header, &keys, &lines, &source, out)?;
+    let failed = table::failures(&lines, args.simulate);
+    definition.complete = true;
+    definition.failed_points = failed;
+    write_definition(&json_path, &definition)?;
 
     let mut files = vec![csv_path.display().to_string(), "sweep.json".into()];
     files.extend(plotted);
     let shard_note = (shard.count > 1).then(|| format!(", shard {shard}: {} points", points.len()));
+    let threads_note = threads_note(args.threads, threads, todo.len());
     print!(
         "{}",
         summary(
-            &name,
+            &format!("Sweep of {name}"),
             &grid,
             shard_note,
-            [ran, resumed, threads],
+            &format!("{ran} run now on {threads_note}, {resumed} resumed"),
             started,
             &files,
             &not_plotted
         )
     );
-    Ok(())
+    partly_failed(failed, lines.len(), &csv_path)
+}
+
+/// "2 threads", with why when fewer than asked for.
+fn threads_note(requested: Option<usize>, threads: usize, work: usize) -> String {
+    let plural = if threads == 1 { "" } else { "s" };
+    let mut note = format!("{threads} thread{plural}");
+    if let Some(r) = requested.filter(|&r| r > threads) {
+        let mut by = Vec::new();
+        if threads >= work.max(1) {
+            by.push(format!("{work} point{}", if work == 1 { "" } else { "s" }));
+        }
+        if threads >= cores() {
+            by.push(format!("{} cores", cores()));
+        }
+        note += &format!(" (--threads {r} capped by {})", by.join(" and "));
+    }
+    note
+}
+
+/// Ok, or the [`PartlyFailed`] error when some rows record a simulation failure.
+fn partly_failed(failed: usize, points: usize, csv: &Path) -> Result<()> {
+    if failed == 0 {
+        return Ok(());
+    }
+    Err(PartlyFailed {
+        failed,
+        points,
+        csv: csv.to_path_buf(),
+    }
+    .into())
+}
+
+/// Writes sweep.json atomically.
+fn write_definition(path: &Path, definition: &Definition) -> Result<()> {
+    let json = serde_json::to_string_pretty(definition)? + "\n";
+    write_atomic(path, json.as_bytes())
+}
+
+/// Writes sweep.csv atomically: the header, then the rows (each with its newline).
+fn write_csv(path: &Path, header_line: &str, lines: &[String]) -> Result<()> {
+    let mut csv =
+        String::with_capacity(header_line.len() + 1 + lines.iter().map(String::len).sum::<usize>());
+    csv.push_str(header_line);
+    csv.push('\n');
+    lines.iter().for_each(|l| csv.push_str(l));
+    write_atomic(path, csv.as_bytes())
 }
 
 /// Draws the `--plot` charts; returns the files written and the charts left out
@@ -372,10 +549,10 @@ fn write_plots(
 
 /// The summary on stdout: the grid, the points run now and resumed, wall time, files.
 fn summary(
-    name: &str,
+    title: &str,
     grid: &Grid,
     shard_note: Option<String>,
-    [ran, resumed, threads]: [usize; 3],
+    points: &str,
     started: Instant,
     files: &[String],
     not_plotted: &[String],
@@ -393,16 +570,12 @@ fn summary(
         format!("{keys} = {sizes}")
     };
     let mut text = format!(
-        "Sweep of {name}: {} points ({axes}){}\n",
+        "{title}: {} points ({axes}){}\n",
         grid.len,
         shard_note.unwrap_or_default()
     );
-    let plural = if threads == 1 { "" } else { "s" };
     let rows = [
-        (
-            "points",
-            format!("{ran} run now on {threads} thread{plural}, {resumed} resumed"),
-        ),
+        ("points", points.to_string()),
         (
             "wall time",
             format!("{} s", num(started.elapsed().as_secs_f64(), 3)),
@@ -419,8 +592,7 @@ fn summary(
 }
 
 /// The scenario's TOML table; a syntax error reads as `flexarm impulse` reports it.
-fn parse_table(text: &[u8], name: &str) -> Result<toml::Table> {
-    let text = std::str::from_utf8(text).map_err(|e| anyhow!("{name}: not UTF-8 text: {e}"))?;
+fn parse_table(text: &str, name: &str) -> Result<toml::Table> {
     match text.parse::<toml::Table>() {
         Ok(t) => Ok(t),
         Err(e) => Err(match Scenario::from_toml_str(text, name) {
@@ -622,6 +794,9 @@ mod tests {
             shard: "1/1".into(),
             points: 2,
             shard_points: 2,
+            complete: false,
+            failed_points: 0,
+            merged_from: Vec::new(),
         };
         let mut respelled = d.clone();
         respelled.set[0].grid = "0.50:1.0:2".into();
@@ -632,5 +807,30 @@ mod tests {
         let diff = d.differences(&other);
         assert_eq!(diff.len(), 2, "{diff:?}");
         assert!(diff[0].starts_with("--set was object.mass=[0.5,2], now object.mass=[0.5,1]"));
+        // The same contents under another path, and the state, do not count.
+        let mut moved = d.clone();
+        moved.scenario = "/elsewhere/b.toml".into();
+        moved.complete = true;
+        moved.failed_points = 1;
+        assert!(d.differences(&moved).is_empty());
+        let mut shard = d.clone();
+        shard.shard = "1/2".into();
+        assert_eq!(d.differences(&shard), vec!["--shard was 1/2, now 1/1"]);
+        assert!(d.grid_differences(&shard).is_empty());
+    }
+
+    #[test]
+    fn thread_notes_say_what_capped_them() {
+        assert_eq!(threads_note(None, 1, 5), "1 thread");
+        assert_eq!(threads_note(Some(1), 1, 5), "1 thread");
+        let c = cores();
+        let used = worker_threads(Some(100_000), 3);
+        let note = threads_note(Some(100_000), used, 3);
+        assert!(note.starts_with(&format!("{used} thread")), "{note}");
+        assert!(note.contains("--threads 100000 capped by"), "{note}");
+        assert!(
+            note.contains(if c >= 3 { "3 points" } else { "cores" }),
+            "{note}"
+        );
     }
 }

@@ -209,6 +209,22 @@ pub fn fields(line: &str) -> Option<Vec<String>> {
     Some(out)
 }
 
+/// The rows (lines) whose `simulation_failure` cell, the last, is not empty; 0 without
+/// `--simulate`.
+pub fn failures(lines: &[String], simulate: bool) -> usize {
+    if !simulate {
+        return 0;
+    }
+    lines
+        .iter()
+        .filter(|l| {
+            fields(l.trim_end_matches(['\n', '\r']))
+                .and_then(|f| f.last().map(|c| !c.is_empty()))
+                .unwrap_or(false)
+        })
+        .count()
+}
+
 /// The rows of an existing `sweep.csv` that count, and where the file's good part ends.
 #[derive(Debug, Default, PartialEq)]
 pub struct Existing {
@@ -326,6 +342,15 @@ mod tests {
             vec!["1", "step size too small, \"h\" = 1e-20 at t", ""]
         );
         assert_eq!(fields("1,\"open").map(|f| f.len()), None);
+    }
+
+    #[test]
+    fn failures_are_rows_with_a_reason() {
+        let lines: Vec<String> = ["0,1,\n", "1,2,\"stopped, at t\"\n", "2,3,\n"]
+            .map(String::from)
+            .to_vec();
+        assert_eq!(failures(&lines, true), 1);
+        assert_eq!(failures(&lines, false), 0);
     }
 
     #[test]
