@@ -8,7 +8,14 @@
 //! * `paper_experiment_10s_exact` — the same with the exact propagator (what `flexarm
 //!   simulate` does: `integrator = "auto"`);
 //! * `free_undamped_10s/{exact,dop853}` — the frictionless, undamped run (no control) with
-//!   the exact propagator and with DOP853 at rtol 1e-10, atol 1e-12.
+//!   the exact propagator and with DOP853 at rtol 1e-10, atol 1e-12;
+//! * `paper_experiment_10s_exact_mesh/N` — the paper's scenario with the exact propagator on
+//!   N = 20 (full basis), 40, 200 and 1000 elements (the lowest 40 modes);
+//! * `stiffened_10s/{dop853,radau5}` — the paper's scenario with `model = "stiffened"`
+//!   (not piecewise linear), both at the default rtol 1e-8, atol 1e-10;
+//! * `stiffened_10s_radau5_mesh/N` — the same with RADAU5 on N = 20 and 40 elements;
+//! * `kane_spin_up_20s/{dop853,radau5}` — `scenarios/kane-spin-up.toml` (prescribed hub,
+//!   `stiffened`, 10 elements, rtol 1e-8).
 //!
 //! Run: `cargo bench -p flexarm --bench finite_motion`.
 
@@ -69,6 +76,48 @@ fn paper_experiment_10s_dopri5(b: Bencher) {
 fn paper_experiment_10s_exact(b: Bencher) {
     let mut s = Scenario::paper();
     s.motion.settings.integrator = Integrator::Exact;
+    b.bench(|| final_joint_angle(&s));
+}
+
+#[divan::bench(args = [20, 40, 200, 1000], sample_count = 5)]
+fn paper_experiment_10s_exact_mesh(b: Bencher, elements: usize) {
+    let mut s = Scenario::paper();
+    s.motion.settings.integrator = Integrator::Exact;
+    s.elements = elements;
+    b.bench(|| final_joint_angle(&s));
+}
+
+#[divan::bench(args = ["dop853", "radau5"], sample_count = 3)]
+fn stiffened_10s(b: Bencher, integrator: &str) {
+    let mut s = Scenario::paper();
+    s.motion.settings.model = Model::Stiffened;
+    s.motion.settings.integrator = match integrator {
+        "radau5" => Integrator::Radau5,
+        _ => Integrator::Dop853,
+    };
+    b.bench(|| final_joint_angle(&s));
+}
+
+#[divan::bench(args = [20, 40], sample_count = 3)]
+fn stiffened_10s_radau5_mesh(b: Bencher, elements: usize) {
+    let mut s = Scenario::paper();
+    s.motion.settings.model = Model::Stiffened;
+    s.motion.settings.integrator = Integrator::Radau5;
+    s.elements = elements;
+    b.bench(|| final_joint_angle(&s));
+}
+
+#[divan::bench(args = ["dop853", "radau5"], sample_count = 3)]
+fn kane_spin_up_20s(b: Bencher, integrator: &str) {
+    let mut s = Scenario::from_path(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/kane-spin-up.toml"
+    )))
+    .unwrap();
+    s.motion.settings.integrator = match integrator {
+        "radau5" => Integrator::Radau5,
+        _ => Integrator::Dop853,
+    };
     b.bench(|| final_joint_angle(&s));
 }
 

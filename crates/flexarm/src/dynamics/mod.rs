@@ -4,6 +4,7 @@
 
 pub mod equations;
 pub mod exact;
+pub(crate) mod newton;
 pub mod settings;
 pub mod simulate;
 

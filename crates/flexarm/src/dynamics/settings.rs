@@ -33,7 +33,10 @@ pub enum InitialState {
 #[serde(rename_all = "snake_case")]
 pub enum Integrator {
     /// [`Integrator::Exact`] whenever the scenario allows it
-    /// ([`FiniteMotion::exact_unsupported`] is `None`), DOP853 otherwise (the default).
+    /// ([`FiniteMotion::exact_unsupported`] is `None`), RADAU5 otherwise (the default): the
+    /// nonlinear models and prescribed hub motions, whose explicit step is bounded by the
+    /// highest FE frequency (measured: 57× faster than DOP853 on the Kane spin-up at 10
+    /// elements, `tests/stiff_finite_motion.rs` and `benches/finite_motion.rs`).
     #[default]
     Auto,
     /// Closed-form propagation of the piecewise linear time-invariant equations between
@@ -43,6 +46,10 @@ pub enum Integrator {
     Dopri5,
     /// Dormand–Prince 8(5,3) (Hairer's `dop853.f`).
     Dop853,
+    /// Radau IIA of order 5 (Hairer's `radau5.f`), implicit: its step follows the motion,
+    /// not the highest FE frequency ([`crate::integrate::Radau5Stepper`], with the arm's
+    /// O(N) Newton solves).
+    Radau5,
 }
 
 impl Integrator {
@@ -53,6 +60,7 @@ impl Integrator {
             Integrator::Exact => "exact",
             Integrator::Dopri5 => "dopri5",
             Integrator::Dop853 => "dop853",
+            Integrator::Radau5 => "radau5",
         }
     }
 }
@@ -64,6 +72,8 @@ pub enum Propagation {
     Exact,
     /// An explicit Runge–Kutta pair with error control.
     Explicit(Method),
+    /// RADAU5 with error control.
+    Radau5,
 }
 
 impl Propagation {
@@ -73,6 +83,7 @@ impl Propagation {
             Propagation::Exact => "exact",
             Propagation::Explicit(Method::Dopri5) => "dopri5",
             Propagation::Explicit(Method::Dop853) => "dop853",
+            Propagation::Radau5 => "radau5",
         }
     }
 }
@@ -249,7 +260,7 @@ impl FiniteMotion {
         match self.settings.integrator {
             Integrator::Auto => Ok(match self.exact_unsupported() {
                 None => Propagation::Exact,
-                Some(_) => Propagation::Explicit(Method::Dop853),
+                Some(_) => Propagation::Radau5,
             }),
             Integrator::Exact => match self.exact_unsupported() {
                 None => Ok(Propagation::Exact),
@@ -257,6 +268,7 @@ impl FiniteMotion {
             },
             Integrator::Dopri5 => Ok(Propagation::Explicit(Method::Dopri5)),
             Integrator::Dop853 => Ok(Propagation::Explicit(Method::Dop853)),
+            Integrator::Radau5 => Ok(Propagation::Radau5),
         }
     }
 }

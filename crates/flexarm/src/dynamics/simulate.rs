@@ -20,12 +20,14 @@
 
 use super::equations::{ArmEquations, Hub, HubResult, Model};
 use super::exact::{ExactError, ExactPropagator};
+use super::newton::Radau5Propagator;
 use super::settings::{Control, FiniteMotion, HubMotion, InitialState, Propagation};
 use crate::beam::BandedError;
 use crate::friction::{Friction, JointMode};
 use crate::impulse::{Contact, ImpulseError, ImpulseProblem, Outcome, solve_continuous, solve_fe};
 use crate::integrate::{
-    Direction, IntegrateError, Method, OdeSystem, Options, SampleClock, Stats, Stepper, Stop,
+    Direction, IntegrateError, Method, OdeSystem, Options, Radau5Options, SampleClock, Stats,
+    Stepper, Stop,
 };
 use crate::model::{ObjectInertia, to_inertial};
 use serde::Serialize;
@@ -610,6 +612,17 @@ pub fn simulate(
             };
             Box::new(Stepper::new(options, &mut sys, 0.0, &y, settings.duration)?)
         }
+        Propagation::Radau5 => Box::new(Radau5Propagator::new(
+            Radau5Options {
+                max_step: settings.max_step,
+                max_steps: 500_000_000,
+                ..Radau5Options::new(settings.rtol, settings.atol)
+            },
+            &mut sys,
+            0.0,
+            &y,
+            settings.duration,
+        )?),
         Propagation::Exact => Box::new(ExactPropagator::new(
             &mut sys,
             motion,
@@ -725,6 +738,9 @@ pub fn simulate(
         tolerances: match propagation {
             Propagation::Exact => "not used (exact propagation)",
             Propagation::Explicit(_) => "rtol, atol",
+            Propagation::Radau5 => {
+                "rtol, atol (RADAU5 works with rtol' = 0.1 rtol^(2/3), atol' = rtol' atol/rtol)"
+            }
         },
         model: settings.model,
         elements,

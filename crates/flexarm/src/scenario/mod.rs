@@ -19,22 +19,22 @@
 //! | `object.velocity` | m/s, inertial | finite [x0, y0] | required |
 //! | `pre_impact.joint_angle` | rad | finite | 0 |
 //! | `pre_impact.joint_rate` | rad/s | finite | 0 |
-//! | `pre_impact.deflection` | m/mᵏ | coefficients c_k of w(x) = Σ c_k xᵏ, c_0 = c_1 = 0 | [] |
-//! | `pre_impact.deflection_rate` | m/s/mᵏ | same form, c_0 = c_1 = 0 | [] |
+//! | `pre_impact.deflection` | m/mᵏ | coefficients c_k of w(x) = Σ c_k xᵏ, c_0 = c_1 = 0; at most 100 | [] |
+//! | `pre_impact.deflection_rate` | m/s/mᵏ | same form, c_0 = c_1 = 0; at most 100 | [] |
 //! | `event.type` | – | "capture", "collision", "impulse" | "capture" |
 //! | `event.restitution` | – | [0, 1], collision only | 0 |
 //! | `event.tangential` | – | "frictionless", "stick", collision only | "frictionless" |
 //! | `event.impulses.joint` | N m s | finite | 0 |
 //! | `event.impulses.tip` | N s | finite | 0 |
 //! | `event.impulses.object` | N s, inertial | finite [x0, y0] | [0, 0] |
-//! | `event.impulses.distributed` | N s/m/mᵏ | coefficients of I_w(x) | [] |
+//! | `event.impulses.distributed` | N s/m/mᵏ | coefficients of I_w(x); at most 100 | [] |
 //! | `event.detachment.impulse` | N s | ≥ 0, along the object's approach | none |
 //! | `event.detachment.static_friction` | – | [0, 1) (impulsive Coulomb law, see [`Detachment`]) | none |
 //! | `discretization.elements` | – | integer in [1, 10⁷] | 10 |
 //! | `simulation.duration` | s | > 0 | 10 |
 //! | `simulation.sample_rate` | 1/s | > 0 (≤ 10⁷ samples in all) | 500 |
-//! | `simulation.integrator` | – | "auto", "exact", "dopri5", "dop853"; "exact" needs `model = "linear"` and a free hub ([`FiniteMotion::exact_unsupported`]) | "auto": exact where the scenario allows it, else DOP853 |
-//! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6]; the explicit integrators' error control, ignored by exact | 1e-8, 1e-10 |
+//! | `simulation.integrator` | – | "auto", "exact", "dopri5", "dop853", "radau5"; "exact" needs `model = "linear"` and a free hub ([`FiniteMotion::exact_unsupported`]) | "auto": exact where the scenario allows it, else RADAU5 |
+//! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6]; the integrators' error control (RADAU5 works with Hairer's rtol' = 0.1 rtol^(2/3)), ignored by exact | 1e-8, 1e-10 |
 //! | `simulation.model` | – | "linear", "paper", "stiffened" | "linear" |
 //! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "projected" (the finite motion converges at order ≈ 4 in N; "continuous", the paper's choice, at order 1) |
 //! | `simulation.max_step` | s | > 0 | the whole span |
@@ -417,11 +417,12 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
         integrator: match s.choice_or(
             "integrator",
             "auto",
-            &["auto", "exact", "dopri5", "dop853"],
+            &["auto", "exact", "dopri5", "dop853", "radau5"],
         )? {
             "exact" => Integrator::Exact,
             "dopri5" => Integrator::Dopri5,
             "dop853" => Integrator::Dop853,
+            "radau5" => Integrator::Radau5,
             _ => Integrator::Auto,
         },
         rtol: s.number_or("rtol", d.rtol, Range::Closed(1e-15, 1.0), "-")?,

@@ -67,6 +67,32 @@
 //! and PD control and collisions, ≤ 4.2e-13 rad); the unit tests below (the dissipation
 //! against a quadrature, the energy balance of a slip phase, the event march).
 //!
+//! # Fine meshes: modal truncation
+//! A full basis costs O(n³) to decompose and O(n²) per sample, which on a mesh of a
+//! thousand elements (n = 2001) is minutes. Beyond [`FULL_BASIS_MAX_ELEMENTS`] elements
+//! (or with `[simulation] modes = m`) each joint mode keeps only its lowest m flexible
+//! modes ([`TRUNCATED_MODES`] by default): the Galerkin projection onto them, which is
+//! the FE model's own low-frequency part. They are found without the dense solver by
+//! shift-and-invert Lanczos (`modes/lanczos.rs`): locked, K_ee ψ = ω² M_w ψ; free,
+//! the hub row J₀q̈1 + cᵀd̈ = 0 gives q1 = −cᵀd/J₀ in a mode and K_ee d = ω²(M_w − ccᵀ/J₀)d,
+//! banded stiffness and banded-plus-rank-one mass, O(n) per step. Everything else is the
+//! same with k = m + 1 coordinates. At each phase start the state is projected onto the
+//! basis (the M-orthogonal projection η = P q); what it cannot hold is dropped, and its
+//! energy and angular momentum are booked (`summary.json` `truncated_energy`,
+//! `truncated_momentum`) so that the balances keep measuring the propagation (the
+//! difference between the physical and the modal evaluation of a phase's end state is
+//! round-off of the physical strain energy, ε‖K‖‖q‖² with ‖K‖ ~ N³, and cancels between
+//! the end of one phase and the start of the next). Samples then come from the modal
+//! coordinates, O(k²) each: T = ½|η̇|², V = ½Σω²η², p1 = mᵀη̇, η̈ = f̃ − C̃η̇ − K̃η, and
+//! the angle, tip and accelerations by rows of B — not from the state, whose physical
+//! accelerations would mix in the dropped high modes. Measured (`tests/modal_truncation.rs`,
+//! the paper's experiment at 30 elements): 20 of 60 modes, 2.2e-8 rad and 2.4e-9 m from the
+//! full basis; 30 modes, 7.5e-10 rad and 8.4e-11 m; a thousand elements with 40 modes in
+//! 0.6 s, converged in N to 2.6e-8 rad (against 250 elements, `projected` initial state).
+//! Not done: a static correction (the truncated modes' quasi-static response to the hub
+//! torque), which would mainly improve the root moment after a torque jump (0.1 % rms of
+//! its peak at 30 of 80 modes).
+//!
 //! # Quadratures and balances
 //! The driver's W = ∫(τ q̇1 − ḋᵀCḋ) and A = ∫τ are computed in closed form too, not from
 //! the energy: ∫τ is the integral of an affine functional of z (∫e^{λτ} = (e^{λτ} − 1)/λ);
@@ -91,6 +117,8 @@
 mod modal;
 
 use super::settings::FiniteMotion;
+#[cfg(doc)]
+use super::settings::{FULL_BASIS_MAX_ELEMENTS, TRUNCATED_MODES};
 use super::simulate::{ArmOutputs, ArmSystem, Emitted, Joint, PropagateError, Propagator};
 use crate::friction::JointMode;
 use crate::integrate::events::{brent, crosses};
