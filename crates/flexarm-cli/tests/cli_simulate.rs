@@ -413,7 +413,16 @@ fn the_integrator_option_overrides_the_file_and_summary_json_records_the_method(
         } else {
             "rtol, atol"
         };
-        assert_eq!(s["tolerances"], tolerances, "{args:?}");
+        assert!(
+            s["tolerances"].as_str().unwrap().starts_with(tolerances),
+            "{args:?}: {}",
+            s["tolerances"]
+        );
+        if used == "radau5" {
+            let count = |key: &str| s[key].as_u64().unwrap_or_else(|| panic!("{key} in {s}"));
+            assert!(count("jacobian_evaluations") > 0 && count("factorizations") > 0);
+            assert!(count("linear_solves") >= count("accepted_steps"), "{s}");
+        }
         let count = |key: &str| s[key].as_u64().unwrap_or_else(|| panic!("{key} in {s}"));
         assert_eq!(count("phases"), count("events") + 1, "{args:?}: {s}");
         assert_eq!(count("accepted_steps") == 0, exact, "{args:?}: {s}");
@@ -430,6 +439,15 @@ fn the_integrator_option_overrides_the_file_and_summary_json_records_the_method(
                 "exact propagation: {} phases, {} events, ",
                 count("phases"),
                 count("events")
+            )
+        } else if used == "radau5" {
+            format!(
+                "radau5: {} accepted steps, {} rejected, {} RHS evaluations, {} Jacobians, {} factorizations, ",
+                count("accepted_steps"),
+                count("rejected_steps"),
+                count("rhs_evaluations"),
+                count("jacobian_evaluations"),
+                count("factorizations")
             )
         } else {
             format!(

@@ -38,9 +38,16 @@ fn radau5_matches_the_exact_propagation() {
     let r = run(&s, 10, Integrator::Radau5, 1e-8);
     let (dq, dw) = max_diff(&exact, &r);
     assert_eq!(r.summary.integrator, "radau5");
-    assert_eq!(r.summary.stick_slip_switches, exact.summary.stick_slip_switches);
+    assert_eq!(
+        r.summary.stick_slip_switches,
+        exact.summary.stick_slip_switches
+    );
     assert!(dq < 3e-9 && dw < 3e-9, "{dq:e} rad, {dw:e} m");
-    assert!(r.summary.energy_balance_error < 1e-7, "{:e}", r.summary.energy_balance_error);
+    assert!(
+        r.summary.energy_balance_error < 1e-7,
+        "{:e}",
+        r.summary.energy_balance_error
+    );
     assert!(r.summary.momentum_balance_error < 1e-7);
 }
 
@@ -60,7 +67,10 @@ fn radau5_matches_dop853_on_the_stiffened_model() {
         r.summary.stick_slip_switches, reference.summary.stick_slip_switches
     );
     assert!(reference.summary.stick_slip_switches >= 2);
-    assert_eq!(r.summary.stick_slip_switches, reference.summary.stick_slip_switches);
+    assert_eq!(
+        r.summary.stick_slip_switches,
+        reference.summary.stick_slip_switches
+    );
     assert!(dq < 1e-9 && dw < 1e-9, "{dq:e} rad, {dw:e} m");
 }
 
@@ -96,7 +106,10 @@ fn radau5_table() {
             let (dq, dw) = max_diff(&reference, &r);
             eprintln!(
                 "Kane {integrator:?} rtol {rtol:e}: |Δw| {dw:.2e} (|Δq1| {dq:.1e}), wall {:.3} s (ref {:.3}), steps {} f {}",
-                r.summary.wall_time_s, reference.summary.wall_time_s, r.summary.accepted_steps, r.summary.rhs_evaluations
+                r.summary.wall_time_s,
+                reference.summary.wall_time_s,
+                r.summary.accepted_steps,
+                r.summary.rhs_evaluations
             );
         }
     }

@@ -507,9 +507,22 @@ fn friction_chart(samples: &[Sample], span: &Span, friction: Option<Friction>) -
 /// right-hand-side evaluations of an explicit integrator.
 fn solver_line(s: &Summary) -> String {
     if s.integrator == "exact" {
+        let modes = s
+            .modes
+            .map_or(String::new(), |m| format!(", lowest {m} modes kept"));
         format!(
-            "exact propagation: {} phases, {} events, {} stick/slip switches",
+            "exact propagation: {} phases, {} events, {} stick/slip switches{modes}",
             s.phases, s.events, s.stick_slip_switches
+        )
+    } else if s.integrator == "radau5" {
+        format!(
+            "radau5: {} accepted steps, {} rejected, {} RHS evaluations, {} Jacobians, {} factorizations, {} stick/slip switches",
+            s.accepted_steps,
+            s.rejected_steps,
+            s.rhs_evaluations,
+            s.jacobian_evaluations,
+            s.factorizations,
+            s.stick_slip_switches
         )
     } else {
         format!(

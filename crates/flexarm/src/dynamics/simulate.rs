@@ -203,7 +203,7 @@ pub struct Failure {
 /// Statistics and extremes of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
-    /// Method used: "exact", "dopri5" or "dop853" (`integrator = "auto"` resolved).
+    /// Method used: "exact", "dopri5", "dop853" or "radau5" (`integrator = "auto"` resolved).
     pub integrator: &'static str,
     /// What the tolerances meant: `rtol`/`atol` are the explicit integrators' error
     /// control and are not used by the exact propagator.
@@ -214,12 +214,18 @@ pub struct Summary {
     pub elements: usize,
     /// Tip mass during the motion, kg.
     pub tip_mass: f64,
-    /// Accepted steps (explicit integrators; 0 for the exact propagator).
+    /// Accepted steps (the integrators; 0 for the exact propagator).
     pub accepted_steps: u64,
-    /// Rejected steps (explicit integrators).
+    /// Rejected steps (the integrators).
     pub rejected_steps: u64,
-    /// Right-hand-side evaluations (including event checks; explicit integrators).
+    /// Right-hand-side evaluations (including event checks; the integrators).
     pub rhs_evaluations: u64,
+    /// Jacobian evaluations (RADAU5; 0 otherwise).
+    pub jacobian_evaluations: u64,
+    /// Factorizations of the Newton matrices, one per real–complex pair (RADAU5).
+    pub factorizations: u64,
+    /// Simplified Newton iterations, each one real and one complex solve (RADAU5).
+    pub linear_solves: u64,
     /// Phases of constant joint mode propagated (one more than the restarts).
     pub phases: u64,
     /// Located events (joint-mode switches and hub-law switches).
@@ -748,6 +754,9 @@ pub fn simulate(
         accepted_steps: stats.accepted,
         rejected_steps: stats.rejected,
         rhs_evaluations: stats.evaluations,
+        jacobian_evaluations: stats.jacobians,
+        factorizations: stats.factorizations,
+        linear_solves: stats.linear_solves,
         phases: events + 1,
         events,
         modes: truncation.map(|t| t.0),

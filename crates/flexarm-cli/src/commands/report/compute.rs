@@ -30,7 +30,7 @@ pub const CONVERGENCE_COUNTS: [usize; 11] =
 
 /// Element counts of the finite-motion mesh study (with `--quick`, the first
 /// [`QUICK_MESH_COUNTS`] of them).
-pub const MESH_COUNTS: [usize; 4] = [5, 10, 20, 40];
+pub const MESH_COUNTS: [usize; 6] = [5, 10, 20, 40, 80, 200];
 
 /// How many of [`MESH_COUNTS`] the mesh study runs with `--quick`.
 pub const QUICK_MESH_COUNTS: usize = 3;

@@ -1137,7 +1137,7 @@ pub fn mesh_convergence(r: &Results) -> String {
          mesh{}; <b>projected</b>, the analytical velocities projected onto the mesh in the \
          kinetic-energy norm{}. All runs use the exact \
          propagator (<code>integrator = \"exact\"</code>), so the differences are those of \
-         the discretization in space alone, free of time-stepping error. Δ is the difference \
+         the discretization in space alone, free of time-stepping error{}. Δ is the difference \
          to the finest mesh, N = {finest}, with the same initial state; the order is the \
          observed p of x<sub>N</sub> − x<sub>∞</sub> ∝ N<sup>−p</sup> from the row and the \
          two coarser meshes, given where the column converges monotonically.</p>\n",
@@ -1147,6 +1147,37 @@ pub fn mesh_convergence(r: &Results) -> String {
         used_by_default(InitialState::Continuous),
         used_by_default(InitialState::FiniteElement),
         used_by_default(InitialState::Projected),
+        {
+            let truncated: Vec<(usize, usize)> = study
+                .runs
+                .first()
+                .map(|(_, runs)| {
+                    runs.iter()
+                        .filter_map(|run| {
+                            let s = &run.run.summary;
+                            s.modes.map(|m| (s.elements, m))
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
+            if truncated.is_empty() {
+                String::new()
+            } else {
+                let meshes: Vec<String> = truncated.iter().map(|(n, _)| n.to_string()).collect();
+                let kept = if truncated.iter().all(|(_, m)| *m == truncated[0].1) {
+                    truncated[0].1.to_string()
+                } else {
+                    let m: Vec<String> = truncated.iter().map(|(_, m)| m.to_string()).collect();
+                    m.join(", ")
+                };
+                format!(
+                    " (for N = {} the propagator keeps only the lowest {kept} flexible modes of \
+                     each joint mode, <code>[simulation] modes</code>; the truncation moves the \
+                     joint angle by less than 1e-9 rad, <code>tests/modal_truncation.rs</code>)",
+                    meshes.join(", ")
+                )
+            }
+        },
     );
     let values = mesh_values(r);
     let mut rows: Vec<Vec<String>> = Vec::new();
