@@ -374,19 +374,7 @@ impl Radau5Stepper {
         t: f64,
         y: &[f64],
     ) -> Result<(), IntegrateError> {
-        if y.len() != self.n {
-            return Err(IntegrateError::DimensionMismatch {
-                what: "y",
-                expected: self.n,
-                found: y.len(),
-            });
-        }
-        if !t.is_finite() || (self.t_end - t) * self.posneg < 0.0 {
-            return Err(IntegrateError::invalid(format!(
-                "restart time {t} is not finite or lies beyond t_end = {}",
-                self.t_end
-            )));
-        }
+        tracking::check_restart(self.n, self.t_end, self.posneg, t, y)?;
         self.t = t;
         self.w.y.copy_from_slice(y);
         self.start(sys)

@@ -71,6 +71,30 @@ impl EventState {
 }
 
 /// What [`advance`] needs from a one-step method with a continuous extension.
+/// The checks of a restart at (t, y) shared by the steppers: the state's dimension n and a
+/// finite time not beyond t_end in the direction `posneg`.
+pub(crate) fn check_restart(
+    n: usize,
+    t_end: f64,
+    posneg: f64,
+    t: f64,
+    y: &[f64],
+) -> Result<(), IntegrateError> {
+    if y.len() != n {
+        return Err(IntegrateError::DimensionMismatch {
+            what: "y",
+            expected: n,
+            found: y.len(),
+        });
+    }
+    if !t.is_finite() || (t_end - t) * posneg < 0.0 {
+        return Err(IntegrateError::invalid(format!(
+            "restart time {t} is not finite or lies beyond t_end = {t_end}"
+        )));
+    }
+    Ok(())
+}
+
 pub(crate) trait DenseStep<S> {
     /// Direction of integration, ±1.
     fn posneg(&self) -> f64;
