@@ -168,6 +168,8 @@ pub(crate) struct Factor<T> {
     /// Free hub: G_ee⁻¹w (the hub column solved), the Schur complement g₀₀ − uᵀG_ee⁻¹w,
     /// and the hub row u.
     border: Option<(Vec<T>, T, Vec<T>)>,
+    /// Scratch of the solves (n, n − 1, n − 1 entries): no allocation per solve.
+    scratch: (Vec<T>, Vec<T>, Vec<T>),
 }
 
 /// The linearization of the arm at one state; factorizations of G(γ) and solves with
@@ -201,6 +203,7 @@ pub(crate) struct ArmNewton {
     scratch: Vec<f64>,
     pub(crate) real: Option<Factor<f64>>,
     pub(crate) complex: Option<Factor<Complex<f64>>>,
+    complex_rhs: Vec<Complex<f64>>,
 }
 
 /// y = B x for a band block B in lower band storage (size len(x)).
@@ -216,6 +219,26 @@ fn band_mul<T: Field>(band: &[f64], kd: usize, x: &[T], y: &mut [T]) {
             s += x[i + t] * band[(i + t) * w + t];
         }
         y[i] = s;
+    }
+}
+
+/// y = A x + β B z for band blocks A, B of the same shape (one pass over both).
+fn band_mul2<T: Field>(a: &[f64], bm: &[f64], kd: usize, x: &[T], z: &[T], beta: f64, y: &mut [T]) {
+    let n = x.len();
+    let w = kd + 1;
+    for i in 0..n {
+        let (ai, bi) = (&a[i * w..(i + 1) * w], &bm[i * w..(i + 1) * w]);
+        let mut s = x[i] * ai[0];
+        let mut u = z[i] * bi[0];
+        for t in 1..=kd.min(i) {
+            s += x[i - t] * ai[t];
+            u += z[i - t] * bi[t];
+        }
+        for t in 1..=kd.min(n - 1 - i) {
+            s += x[i + t] * a[(i + t) * w + t];
+            u += z[i + t] * bm[(i + t) * w + t];
+        }
+        y[i] = s + u * beta;
     }
 }
 
@@ -278,6 +301,7 @@ impl ArmNewton {
             scratch: vec![0.0; ne],
             real: None,
             complex: None,
+            complex_rhs: Vec::new(),
         }
     }
 
@@ -308,18 +332,29 @@ impl ArmNewton {
         self.tau_q = if locked { 0.0 } else { -kp };
         self.tau_v = if locked { 0.0 } else { -kv - viscous };
         self.tau = fy[2 * n + 1];
-        self.real = None;
-        self.complex = None;
     }
 
     /// Factorizes G(γ) at the current linearization.
-    pub(crate) fn factor<T: Field>(&self, gamma: T, gamma_abs: f64) -> Result<Factor<T>, Singular> {
+    pub(crate) fn factor<T: Field>(
+        &self,
+        gamma: T,
+        gamma_abs: f64,
+        previous: Option<Factor<T>>,
+    ) -> Result<Factor<T>, Singular> {
         let (n, kd) = (self.n, self.kd);
         let ne = n - 1;
         let w = kd + 1;
         let w2 = self.q1dot * self.q1dot;
         let g2 = gamma * gamma;
-        let mut ldl = BandLdl::new(ne, kd);
+        let zero = T::from(0.0);
+        let (mut ldl, old_border, scratch) = match previous {
+            Some(f) => (f.ldl, f.border, f.scratch),
+            None => (
+                BandLdl::new(ne, kd),
+                None,
+                (vec![zero; n], vec![zero; ne], vec![zero; ne]),
+            ),
+        };
         let mut scale = 0.0f64;
         for i in 0..ne {
             for t in 0..=kd.min(i) {
@@ -338,16 +373,16 @@ impl ArmNewton {
         } else {
             // Hub column w = γ²c − 2γq̇1 A d; row u = γ²c + (2γq̇1 + 2a₀) A d + 2q̇1 Aḋ.
             let two_w = gamma * (2.0 * self.q1dot);
-            let mut col: Vec<T> = (0..ne)
-                .map(|i| g2 * self.c[i] - two_w * self.ad[i])
-                .collect();
-            let row: Vec<T> = (0..ne)
-                .map(|i| {
-                    g2 * self.c[i]
-                        + (two_w + T::from(2.0 * self.a0)) * self.ad[i]
-                        + T::from(2.0 * self.q1dot * self.adot[i])
-                })
-                .collect();
+            let (mut col, mut row) = match old_border {
+                Some((c, _, r)) => (c, r),
+                None => (vec![zero; ne], vec![zero; ne]),
+            };
+            for i in 0..ne {
+                col[i] = g2 * self.c[i] - two_w * self.ad[i];
+                row[i] = g2 * self.c[i]
+                    + (two_w + T::from(2.0 * self.a0)) * self.ad[i]
+                    + T::from(2.0 * self.q1dot * self.adot[i]);
+            }
             ldl.solve(&mut col);
             let ad_ddot: f64 = dot(&self.ad, &self.ddot);
             let g00 = g2 * (self.j0 + self.delta) + gamma * (2.0 * ad_ddot - self.tau_v)
@@ -361,30 +396,32 @@ impl ArmNewton {
             }
             Some((col, schur, row))
         };
-        Ok(Factor { gamma, ldl, border })
+        Ok(Factor {
+            gamma,
+            ldl,
+            border,
+            scratch,
+        })
     }
 
     /// Solves (γI − J) x = r in place (r = (r_q, r_v, r_W, r_A), length 2n + 2).
-    pub(crate) fn solve<T: Field>(&self, f: &Factor<T>, r: &mut [T]) {
+    pub(crate) fn solve<T: Field>(&self, f: &mut Factor<T>, r: &mut [T]) {
         let n = self.n;
         let ne = n - 1;
         let g = f.gamma;
         let (rq, rest) = r.split_at_mut(n);
         let (rv, rwa) = rest.split_at_mut(n);
-        // s = r_v + γ r_q.
-        let s: Vec<T> = rv.iter().zip(rq.iter()).map(|(v, q)| *v + g * *q).collect();
-        let mut b = vec![T::from(0.0); ne];
-        let mut t = vec![T::from(0.0); ne];
-        // b_e = M_w s_e + C r_q,e (+ hub terms below).
-        band_mul(&self.mw, self.kd, &s[1..], &mut b);
-        band_mul(&self.mw, self.kd, &rq[1..], &mut t);
-        for (bi, ti) in b.iter_mut().zip(&t) {
-            *bi += *ti * self.alpha;
+        let (s, b, t) = &mut f.scratch;
+        // s = r_v + γ r_q; b_e = M_w (s_e + α r_q,e) + K β r_q,e = M_w s_e + C r_q,e (+ hub
+        // terms below), one pass over both bands.
+        for ((si, v), q) in s.iter_mut().zip(rv.iter()).zip(rq.iter()) {
+            *si = *v + g * *q;
         }
-        band_mul(&self.k, self.kd, &rq[1..], &mut t);
-        for (bi, ti) in b.iter_mut().zip(&t) {
-            *bi += *ti * self.beta;
+        for (ti, (si, q)) in t.iter_mut().zip(s[1..].iter().zip(&rq[1..])) {
+            *ti = *si + *q * self.alpha;
         }
+        band_mul2(&self.mw, &self.k, self.kd, t, &rq[1..], self.beta, b);
+        let (s, b) = (&*s, &mut *b);
         let (xq0, xv0);
         match &f.border {
             None => {
@@ -394,7 +431,7 @@ impl ArmNewton {
                 for (bi, a) in b.iter_mut().zip(&self.ad) {
                     *bi += k * *a;
                 }
-                f.ldl.solve(&mut b);
+                f.ldl.solve(b);
             }
             Some((col, schur, row)) => {
                 let ad_ddot: f64 = dot(&self.ad, &self.ddot);
@@ -406,13 +443,13 @@ impl ArmNewton {
                     + dot(&self.c, &s[1..])
                     + rq[0] * (2.0 * ad_ddot - self.tau_v)
                     + dot(&self.ad, &rq[1..]) * (2.0 * self.q1dot);
-                f.ldl.solve(&mut b);
+                f.ldl.solve(b);
                 let ub = row
                     .iter()
-                    .zip(&b)
+                    .zip(b.iter())
                     .fold(T::from(0.0), |acc, (u, y)| acc + *u * *y);
                 xq0 = (b0 - ub) / *schur;
-                for (bi, ci) in b.iter_mut().zip(col) {
+                for (bi, ci) in b.iter_mut().zip(col.iter()) {
                     *bi -= xq0 * *ci;
                 }
                 xv0 = g * xq0 - rq[0];
@@ -435,39 +472,42 @@ impl ArmNewton {
 
     /// Factorizes fac·I − J (real).
     pub(crate) fn factor_real(&mut self, fac: f64) -> Result<(), Singular> {
-        self.real = Some(self.factor(fac, fac.abs())?);
+        let previous = self.real.take();
+        self.real = Some(self.factor(fac, fac.abs(), previous)?);
         Ok(())
     }
 
     /// Factorizes (α + iβ)I − J.
     pub(crate) fn factor_complex(&mut self, alpha: f64, beta: f64) -> Result<(), Singular> {
         let g = Complex::new(alpha, beta);
-        self.complex = Some(self.factor(g, g.norm())?);
+        let previous = self.complex.take();
+        self.complex = Some(self.factor(g, g.norm(), previous)?);
         Ok(())
     }
 
     /// Solves with the real factor in place.
-    pub(crate) fn solve_real(&self, b: &mut [f64]) {
-        let f = self.real.as_ref().expect("factor_real before solve_real");
-        self.solve(f, b);
+    pub(crate) fn solve_real(&mut self, b: &mut [f64]) {
+        let mut f = self.real.take().expect("factor_real before solve_real");
+        self.solve(&mut f, b);
+        self.real = Some(f);
     }
 
     /// Solves with the complex factor in place, b = re + i·im.
-    pub(crate) fn solve_complex(&self, re: &mut [f64], im: &mut [f64]) {
-        let f = self
+    pub(crate) fn solve_complex(&mut self, re: &mut [f64], im: &mut [f64]) {
+        let mut f = self
             .complex
-            .as_ref()
+            .take()
             .expect("factor_complex before solve_complex");
-        let mut b: Vec<Complex<f64>> = re
-            .iter()
-            .zip(im.iter())
-            .map(|(a, b)| Complex::new(*a, *b))
-            .collect();
-        self.solve(f, &mut b);
+        let mut b = std::mem::take(&mut self.complex_rhs);
+        b.clear();
+        b.extend(re.iter().zip(im.iter()).map(|(a, b)| Complex::new(*a, *b)));
+        self.solve(&mut f, &mut b);
         for ((r, i), z) in re.iter_mut().zip(im.iter_mut()).zip(&b) {
             *r = z.re;
             *i = z.im;
         }
+        self.complex = Some(f);
+        self.complex_rhs = b;
     }
 }
 
