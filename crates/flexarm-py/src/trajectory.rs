@@ -1,0 +1,206 @@
+//! `simulate`: the finite motion with the GIL released, its samples as columns (the
+//! columns of the CLI's `trajectory.csv`, in its order), its summary as the CLI's
+//! `summary.json`, and Ctrl-C or an exception from the progress callback stopping it.
+//!
+//! The library's `simulate` reports progress through `FnMut(f64)` and cannot be told to
+//! stop; the callback here re-attaches to Python, calls the user's callback and
+//! `check_signals`, and on an exception unwinds out of the library with
+//! [`Interrupted`] (`resume_unwind`: no panic message), caught around the call. The
+//! library's state is local to the call, so nothing is left half-done. Between two
+//! progress reports (each joint-mode switch, and the end) it cannot be interrupted.
+
+use crate::convert::{bool_column, to_py};
+use crate::errors::{Interrupted, SimulationError, panic_error};
+use crate::scenario::{PyScenario, check_elements};
+use flexarm::dynamics::{Sample, simulate};
+use pyo3::prelude::*;
+use pyo3::types::{PyByteArray, PyDict, PyList, PyTuple};
+use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
+use std::time::Instant;
+
+/// A numeric column: its name and how to read it from a sample.
+type Column = (&'static str, fn(&Sample) -> f64);
+
+/// The columns of `trajectory.csv` but `stuck` (which comes after `friction_torque`),
+/// in the CLI's order: `COLUMNS` of `flexarm-cli/src/commands/simulate.rs`.
+const BEFORE_STUCK: [Column; 9] = [
+    ("t", |s| s.t),
+    ("joint_angle", |s| s.joint_angle),
+    ("joint_rate", |s| s.joint_rate),
+    ("tip_deflection", |s| s.tip_deflection),
+    ("tip_rate", |s| s.tip_rate),
+    ("kinetic_energy", |s| s.kinetic_energy),
+    ("strain_energy", |s| s.strain_energy),
+    ("angular_momentum", |s| s.angular_momentum),
+    ("friction_torque", |s| s.friction_torque),
+];
+
+const AFTER_STUCK: [Column; 7] = [
+    ("motor_torque", |s| s.motor_torque),
+    ("root_moment", |s| s.root_moment),
+    ("tip_shear", |s| s.tip_shear),
+    ("object_x", |s| s.object_position[0]),
+    ("object_y", |s| s.object_position[1]),
+    ("energy_balance", |s| s.energy_balance),
+    ("momentum_balance", |s| s.momentum_balance),
+];
+
+/// The values of the numeric columns of a sample, in [`numeric_columns`]' order (the
+/// same as calling each getter, inlined: this is the conversion's inner loop).
+#[inline]
+fn numbers(s: &Sample) -> [f64; 16] {
+    [
+        s.t,
+        s.joint_angle,
+        s.joint_rate,
+        s.tip_deflection,
+        s.tip_rate,
+        s.kinetic_energy,
+        s.strain_energy,
+        s.angular_momentum,
+        s.friction_torque,
+        s.motor_torque,
+        s.root_moment,
+        s.tip_shear,
+        s.object_position[0],
+        s.object_position[1],
+        s.energy_balance,
+        s.momentum_balance,
+    ]
+}
+
+/// The numeric columns in the CSV's order (all but `stuck`).
+fn numeric_columns() -> impl Iterator<Item = &'static Column> {
+    BEFORE_STUCK.iter().chain(AFTER_STUCK.iter())
+}
+
+/// The samples as `(names, block, stuck)`: `names` the numeric columns in the CSV's
+/// order, `block` their values column after column (native-endian f64, one pass over
+/// the samples: the Python layer views each column in it without a copy), `stuck` one
+/// byte 0/1 per sample. Its cost is one copy of the trajectory.
+fn columns<'py>(py: Python<'py>, samples: &[Sample]) -> PyResult<Bound<'py, PyTuple>> {
+    const K: usize = BEFORE_STUCK.len() + AFTER_STUCK.len();
+    let n = samples.len();
+    let block = PyByteArray::new_with(py, K * n * 8, |buf| {
+        if n == 0 {
+            return Ok(());
+        }
+        let mut columns: Vec<&mut [u8]> = buf.chunks_exact_mut(n * 8).collect();
+        for (i, sample) in samples.iter().enumerate() {
+            for (column, x) in columns.iter_mut().zip(numbers(sample)) {
+                column[8 * i..8 * i + 8].copy_from_slice(&x.to_ne_bytes());
+            }
+        }
+        Ok(())
+    })?;
+    let names = PyList::new(py, numeric_columns().map(|c| c.0))?;
+    let stuck = bool_column(py, n, |i| samples[i].stuck)?;
+    PyTuple::new(py, [names.into_any(), block.into_any(), stuck.into_any()])
+}
+
+/// Calls the user's progress callback with the time reached, then checks for Ctrl-C.
+fn report(progress: Option<&Py<PyAny>>, t: f64) -> PyResult<()> {
+    Python::attach(|py| {
+        if let Some(callback) = progress {
+            callback.call1(py, (t,))?;
+        }
+        py.check_signals()
+    })
+}
+
+/// The finite motion: `(columns, summary, failure)`, `columns` as [`columns`] gives them,, `failure` None or `(time, reason)`.
+/// The Python layer builds the `Trajectory` and raises `SimulationError` on a failure.
+#[pyfunction]
+#[pyo3(signature = (s, elements = None, integrator = None, progress = None))]
+pub fn simulate_raw<'py>(
+    py: Python<'py>,
+    s: PyRef<'py, PyScenario>,
+    elements: Option<i64>,
+    integrator: Option<&str>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let started = Instant::now();
+    let scenario = match integrator {
+        Some(name) => s.with_integrator(name)?,
+        None => s.valid.clone(),
+    };
+    drop(s);
+    let n = check_elements(elements, scenario.elements)?;
+    let mut stopped: Option<PyErr> = None;
+    let result = py.detach(|| {
+        catch_unwind(AssertUnwindSafe(|| {
+            simulate(&scenario.problem, n, &scenario.motion, &mut |t| {
+                if let Err(e) = report(progress.as_ref(), t) {
+                    stopped = Some(e);
+                    resume_unwind(Box::new(Interrupted));
+                }
+            })
+        }))
+    });
+    let run = match result {
+        Ok(Ok(run)) => run,
+        Ok(Err(e)) => {
+            // The library's error repeats its source in its message: print it once.
+            return Err(SimulationError::new_err(format!(
+                "{}: simulation: {e}",
+                scenario.source_name
+            )));
+        }
+        Err(payload) => {
+            return Err(match (payload.is::<Interrupted>(), stopped) {
+                (true, Some(e)) => e,
+                _ => panic_error(&*payload),
+            });
+        }
+    };
+    // Before the final report: Ctrl-C during the last phase still counts.
+    report(None, run.summary.final_time)?;
+    let settings = scenario.motion.settings;
+    let summary = to_py(py, &run.summary)?.cast_into::<PyDict>()?;
+    summary.set_item("scenario", &scenario.source_name)?;
+    summary.set_item("elements", n)?;
+    summary.set_item("duration_s", settings.duration)?;
+    summary.set_item("sample_rate", settings.sample_rate)?;
+    let cols = columns(py, &run.samples)?;
+    summary.set_item("command_wall_time_s", started.elapsed().as_secs_f64())?;
+    let failure = run
+        .summary
+        .failure
+        .as_ref()
+        .map(|f| (f.time, f.reason.clone()));
+    PyTuple::new(
+        py,
+        [
+            cols.into_any(),
+            summary.into_any(),
+            failure.into_pyobject(py)?.into_any(),
+        ],
+    )
+}
+
+/// Benchmark hook: seconds per conversion of the scenario's simulated run into what
+/// `simulate_raw` returns — the columns, the summary — over `iterations`, and the
+/// seconds of the library's run itself.
+#[pyfunction]
+pub fn _bench_conversion(
+    py: Python<'_>,
+    s: PyRef<'_, PyScenario>,
+    iterations: usize,
+) -> PyResult<(f64, f64, f64)> {
+    let v = &s.valid;
+    let started = Instant::now();
+    let run = simulate(&v.problem, v.elements, &v.motion, &mut |_| {})
+        .map_err(|e| SimulationError::new_err(e.to_string()))?;
+    let library = started.elapsed().as_secs_f64();
+    let started = Instant::now();
+    for _ in 0..iterations {
+        std::hint::black_box(columns(py, &run.samples)?);
+    }
+    let per_columns = started.elapsed().as_secs_f64() / iterations.max(1) as f64;
+    let started = Instant::now();
+    for _ in 0..iterations {
+        std::hint::black_box(to_py(py, &run.summary)?);
+    }
+    let per_summary = started.elapsed().as_secs_f64() / iterations.max(1) as f64;
+    Ok((per_columns, per_summary, library))
+}
