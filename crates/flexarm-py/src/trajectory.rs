@@ -18,60 +18,14 @@ use pyo3::types::{PyByteArray, PyDict, PyList, PyTuple};
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::time::Instant;
 
-/// A numeric column: its name and how to read it from a sample.
-type Column = (&'static str, fn(&Sample) -> f64);
-
-/// The columns of `trajectory.csv` but `stuck` (which comes after `friction_torque`),
-/// in the CLI's order: `COLUMNS` of `flexarm-cli/src/commands/simulate.rs`.
-const BEFORE_STUCK: [Column; 9] = [
-    ("t", |s| s.t),
-    ("joint_angle", |s| s.joint_angle),
-    ("joint_rate", |s| s.joint_rate),
-    ("tip_deflection", |s| s.tip_deflection),
-    ("tip_rate", |s| s.tip_rate),
-    ("kinetic_energy", |s| s.kinetic_energy),
-    ("strain_energy", |s| s.strain_energy),
-    ("angular_momentum", |s| s.angular_momentum),
-    ("friction_torque", |s| s.friction_torque),
-];
-
-const AFTER_STUCK: [Column; 7] = [
-    ("motor_torque", |s| s.motor_torque),
-    ("root_moment", |s| s.root_moment),
-    ("tip_shear", |s| s.tip_shear),
-    ("object_x", |s| s.object_position[0]),
-    ("object_y", |s| s.object_position[1]),
-    ("energy_balance", |s| s.energy_balance),
-    ("momentum_balance", |s| s.momentum_balance),
-];
-
-/// The values of the numeric columns of a sample, in [`numeric_columns`]' order (the
-/// same as calling each getter, inlined: this is the conversion's inner loop).
-#[inline]
-fn numbers(s: &Sample) -> [f64; 16] {
-    [
-        s.t,
-        s.joint_angle,
-        s.joint_rate,
-        s.tip_deflection,
-        s.tip_rate,
-        s.kinetic_energy,
-        s.strain_energy,
-        s.angular_momentum,
-        s.friction_torque,
-        s.motor_torque,
-        s.root_moment,
-        s.tip_shear,
-        s.object_position[0],
-        s.object_position[1],
-        s.energy_balance,
-        s.momentum_balance,
-    ]
-}
-
-/// The numeric columns in the CSV's order (all but `stuck`).
-fn numeric_columns() -> impl Iterator<Item = &'static Column> {
-    BEFORE_STUCK.iter().chain(AFTER_STUCK.iter())
+/// The numeric columns in the CSV's order (all but `stuck`): the library's
+/// [`Sample::COLUMNS`].
+fn numeric_columns() -> impl Iterator<Item = &'static str> {
+    Sample::COLUMNS
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != Sample::STUCK_COLUMN)
+        .map(|(_, c)| *c)
 }
 
 /// The samples as `(names, block, stuck)`: `names` the numeric columns in the CSV's
@@ -79,7 +33,7 @@ fn numeric_columns() -> impl Iterator<Item = &'static Column> {
 /// the samples: the Python layer views each column in it without a copy), `stuck` one
 /// byte 0/1 per sample. Its cost is one copy of the trajectory.
 fn columns<'py>(py: Python<'py>, samples: &[Sample]) -> PyResult<Bound<'py, PyTuple>> {
-    const K: usize = BEFORE_STUCK.len() + AFTER_STUCK.len();
+    const K: usize = Sample::COLUMNS.len() - 1;
     let n = samples.len();
     let block = PyByteArray::new_with(py, K * n * 8, |buf| {
         if n == 0 {
@@ -87,13 +41,13 @@ fn columns<'py>(py: Python<'py>, samples: &[Sample]) -> PyResult<Bound<'py, PyTu
         }
         let mut columns: Vec<&mut [u8]> = buf.chunks_exact_mut(n * 8).collect();
         for (i, sample) in samples.iter().enumerate() {
-            for (column, x) in columns.iter_mut().zip(numbers(sample)) {
+            for (column, x) in columns.iter_mut().zip(sample.numbers()) {
                 column[8 * i..8 * i + 8].copy_from_slice(&x.to_ne_bytes());
             }
         }
         Ok(())
     })?;
-    let names = PyList::new(py, numeric_columns().map(|c| c.0))?;
+    let names = PyList::new(py, numeric_columns())?;
     let stuck = bool_column(py, n, |i| samples[i].stuck)?;
     PyTuple::new(py, [names.into_any(), block.into_any(), stuck.into_any()])
 }

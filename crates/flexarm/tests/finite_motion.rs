@@ -28,11 +28,31 @@ fn run(s: &Scenario) -> SimulationRun {
 fn momentum_and_energy_are_conserved_without_friction_and_damping() {
     // Five elements keep the highest mode (and so the step count) low; the nonlinear
     // models need the tight tolerance for their (non-linear) momentum invariant.
-    for (model, rtol) in [("linear", 1e-8), ("paper", 1e-10), ("stiffened", 1e-10)] {
-        let mut s = conservative(10.0, 50.0, rtol, &format!("model = \"{model}\""));
+    // Each model with the integrator `auto` gives it (exact, RADAU5) and with DOP853. The
+    // bound is 100 times the tolerance the code works with: RADAU5 controls Hairer's
+    // rtol' = 0.1 rtol^(2/3) (2.2e-8 for 1e-10; observed energy drift 3.0e-8).
+    for (model, rtol, integrator) in [
+        ("linear", 1e-8, "auto"),
+        ("paper", 1e-10, "dop853"),
+        ("stiffened", 1e-10, "dop853"),
+        ("paper", 1e-10, "auto"),
+        ("stiffened", 1e-10, "auto"),
+    ] {
+        let mut s = conservative(
+            10.0,
+            50.0,
+            rtol,
+            &format!("model = \"{model}\"\nintegrator = \"{integrator}\""),
+        );
         s.elements = 5;
         let r = run(&s);
         let m = &r.summary;
+        let model = format!("{model} ({})", m.integrator);
+        let rtol = if m.integrator == "radau5" {
+            0.1 * rtol.powf(2.0 / 3.0)
+        } else {
+            rtol
+        };
         // Angular momentum: a linear invariant for the linear model (kept to round-off by
         // any Runge–Kutta method), a nonlinear one otherwise.
         assert!(

@@ -100,25 +100,7 @@ impl fmt::Display for Incomplete {
 impl std::error::Error for Incomplete {}
 
 /// The CSV columns, in order (units in the module docs).
-pub const COLUMNS: [&str; 17] = [
-    "t",
-    "joint_angle",
-    "joint_rate",
-    "tip_deflection",
-    "tip_rate",
-    "kinetic_energy",
-    "strain_energy",
-    "angular_momentum",
-    "friction_torque",
-    "stuck",
-    "motor_torque",
-    "root_moment",
-    "tip_shear",
-    "object_x",
-    "object_y",
-    "energy_balance",
-    "momentum_balance",
-];
+pub const COLUMNS: [&str; 17] = Sample::COLUMNS;
 
 /// The plots, by file stem.
 pub const PLOTS: [&str; 4] = ["tip-deflection", "joint-angle", "energy", "friction"];
@@ -373,31 +355,13 @@ fn trajectory_csv(samples: &[Sample]) -> String {
     out.push_str(&COLUMNS.join(","));
     out.push('\n');
     for s in samples {
-        let values = [
-            s.t,
-            s.joint_angle,
-            s.joint_rate,
-            s.tip_deflection,
-            s.tip_rate,
-            s.kinetic_energy,
-            s.strain_energy,
-            s.angular_momentum,
-            s.friction_torque,
-        ];
-        let rest = [
-            s.motor_torque,
-            s.root_moment,
-            s.tip_shear,
-            s.object_position[0],
-            s.object_position[1],
-            s.energy_balance,
-            s.momentum_balance,
-        ];
-        let cells: Vec<String> = values
+        let numbers = s.numbers();
+        let (before, after) = numbers.split_at(Sample::STUCK_COLUMN);
+        let cells: Vec<String> = before
             .iter()
             .map(|&x| csv_number(x))
             .chain(std::iter::once(u8::from(s.stuck).to_string()))
-            .chain(rest.iter().map(|&x| csv_number(x)))
+            .chain(after.iter().map(|&x| csv_number(x)))
             .collect();
         out.push_str(&cells.join(","));
         out.push('\n');

@@ -191,6 +191,55 @@ pub struct Sample {
     pub momentum_balance: f64,
 }
 
+impl Sample {
+    /// The columns of a trajectory table (the CLI's `trajectory.csv`, the Python
+    /// package's arrays), in order; units as in the field docs.
+    pub const COLUMNS: [&'static str; 17] = [
+        "t",
+        "joint_angle",
+        "joint_rate",
+        "tip_deflection",
+        "tip_rate",
+        "kinetic_energy",
+        "strain_energy",
+        "angular_momentum",
+        "friction_torque",
+        "stuck",
+        "motor_torque",
+        "root_moment",
+        "tip_shear",
+        "object_x",
+        "object_y",
+        "energy_balance",
+        "momentum_balance",
+    ];
+
+    /// The index of the one non-numeric column, `stuck` (0/1), in [`Sample::COLUMNS`].
+    pub const STUCK_COLUMN: usize = 9;
+
+    /// The numeric columns' values: [`Sample::COLUMNS`] without `stuck`, in order.
+    pub fn numbers(&self) -> [f64; 16] {
+        [
+            self.t,
+            self.joint_angle,
+            self.joint_rate,
+            self.tip_deflection,
+            self.tip_rate,
+            self.kinetic_energy,
+            self.strain_energy,
+            self.angular_momentum,
+            self.friction_torque,
+            self.motor_torque,
+            self.root_moment,
+            self.tip_shear,
+            self.object_position[0],
+            self.object_position[1],
+            self.energy_balance,
+            self.momentum_balance,
+        ]
+    }
+}
+
 /// Where and why a run stopped early.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Failure {
