@@ -104,7 +104,28 @@ fn run() -> anyhow::Result<()> {
     }
 }
 
+/// A reader that closes our stdout early (`flexarm convergence | head -3`) ends the run
+/// quietly with status 141 (128 + SIGPIPE), as it does a C tool: Rust ignores SIGPIPE,
+/// and `print!` then panics on the EPIPE error (regression test
+/// `tests/regression_broken_pipe.rs`).
+fn quiet_on_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_on_broken_pipe();
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

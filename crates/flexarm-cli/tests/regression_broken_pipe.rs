@@ -1,0 +1,27 @@
+//! Regression: `flexarm convergence | head -3` panicked ("failed printing to stdout:
+//! Broken pipe") once the reader had closed the pipe. A closed stdout now ends the run
+//! quietly with status 141 (128 + SIGPIPE), as for any Unix tool.
+
+use std::process::{Command, Stdio};
+
+#[test]
+fn a_closed_stdout_ends_the_run_quietly() {
+    for args in [
+        &["convergence"][..],
+        &["impulse"][..],
+        &["modes", "--count", "3"][..],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_flexarm"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Close the read end before the child writes its first line.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert_eq!(out.status.code(), Some(141), "{args:?}: {stderr}");
+    }
+}
