@@ -61,11 +61,12 @@
 //! exactly scaled matrices and differ by the entries' rounding — 2e-12 m of tip error over
 //! 10 s at 20 elements), and the flexible modes are made exactly M₀-orthogonal to the rigid
 //! rotation. Checked: `tests/exact_reference.rs` (a double-double matrix exponential of the
-//! same FE model, 1.3e-14 m at 10 elements and 8.4e-15 m at 20 over 10 s);
-//! `tests/exact_propagation.rs` (DOP853 at rtol 1e-12 on the paper's experiment, 6e-14
-//! rad and the same 12 switches; eight random scenarios with friction, damping, constant
-//! and PD control and collisions, ≤ 4.2e-13 rad); the unit tests below (the dissipation
-//! against a quadrature, the energy balance of a slip phase, the event march).
+//! same FE model, 1.3e-14 m at 10 elements and 8.2e-15 m at 20 over 10 s);
+//! `tests/exact_propagation.rs` (DOP853 at rtol 1e-12 on the paper's experiment, 7.5e-14
+//! rad and the same 12 switches, energy balance 1.4e-13; eight random scenarios with
+//! friction, damping, constant and PD control and collisions, ≤ 4.3e-13 rad); the unit
+//! tests below (the dissipation against a quadrature, the energy balance of a slip phase,
+//! the event march, the cache).
 //!
 //! # Fine meshes: modal truncation
 //! A full basis costs O(n³) to decompose and O(n²) per sample, which on a mesh of a
@@ -82,9 +83,8 @@
 //! `truncated_momentum`) so that the balances keep measuring the propagation (the
 //! difference between the physical and the modal evaluation of a phase's end state is
 //! round-off of the physical strain energy, ε‖K‖‖q‖² with ‖K‖ ~ N³, and cancels between
-//! the end of one phase and the start of the next). Samples then come from the modal
-//! coordinates, O(k²) each: T = ½|η̇|², V = ½Σω²η², p1 = mᵀη̇, η̈ = f̃ − C̃η̇ − K̃η, and
-//! the angle, tip and accelerations by rows of B — not from the state, whose physical
+//! the end of one phase and the start of the next). Samples come from the modal
+//! coordinates (as for every basis, "Sampling" below) — not from the state, whose physical
 //! accelerations would mix in the dropped high modes. Measured (`tests/modal_truncation.rs`,
 //! the paper's experiment at 30 elements): 20 of 60 modes, 2.2e-8 rad and 2.4e-9 m from the
 //! full basis; 30 modes, 7.5e-10 rad and 8.4e-11 m; a thousand elements with 40 modes in
@@ -102,6 +102,55 @@
 //! balance E − W − E(0) measures the consistency of the decomposition, as for the
 //! integrators it measures their error.
 //!
+//! # Sampling
+//! The samples are equally spaced, Δt apart; the state y is evaluated only where the
+//! driver needs it (at the events and the end). Everything a sample holds is a fixed
+//! function of w = (Re E_j, Im E_j)_j, E_j = e^{λ_j τ}, built once per phase
+//! (`sampler.rs`):
+//!
+//! * *Linear rows.* With s_j = ℓ·(c_j W_j) for a functional ℓ of z, ℓ·z(τ) = ℓ·p(τ) +
+//!   Σ (Re s_j · Re E_j − Im s_j · Im E_j): the 2k modal coordinates, q1 and q̇1 (the
+//!   hub row a of B), the tip's deflection and rate (the tip row of B) and p1 = mᵀη̇. The
+//!   accelerations are the τ-derivatives of the rate rows, η̈ = ṗ_v(τ) + Σ Re(c_j λ_j
+//!   W_j^v E_j), which equals f̃ − K̃η − C̃η̇ because (λ_j, W_j) is an eigenpair of the first
+//!   order form (λW^v = −K̃W^η − C̃W^v) and p is the particular solution: q̈1 = aᵀη̈, the
+//!   tip's d̈, and the holding torque hᵀη̈. The integrals (the cyclic η₀'s ∫η̇₀, the hub
+//!   signal's ∫ for A or ∫q1, the dissipation's cross terms) have φ(λ, τ) = (E − 1)/λ:
+//!   linear in w for |λ| ≥ 100/s (the constant −s/λ folded into the row's polynomial; the
+//!   rounding ε|s/λ| stays below 1e-2 ε|s|), by `expm1` for the few slower terms, whose
+//!   E − 1 would cancel. So one real matrix–vector product (2k + 11 rows, 2T columns)
+//!   gives every linear quantity; T = ½|η̇|² and V = ½Σω²η² follow from z.
+//! * *Dissipation.* With E_i = x_i + i y_i, Re(R E_iE_j + R' E_iĒ_j) = (R + R')_re x_ix_j +
+//!   (R' − R)_re y_iy_j + (R' − R)_im x_iy_j − (R + R')_im y_ix_j, so the product form of D
+//!   is the real quadratic form wᵀQw, summed over Q's upper triangle (off-diagonal entries
+//!   doubled): (2T)(2T + 1)/2 products. A self-pair E_iĒ_i = |E_i|² (exponent 2 Re λ_i) that
+//!   the product-form test admits joins Q's diagonal; the rest stays in φ form.
+//! * *E by recurrence* E(τ + Δt) = E(τ)e^{λΔt}, re-anchored every 32 steps.
+//! * *Decayed terms.* |E_j| = e^{Re λ_j τ} only decreases in a stable phase (no Re λ > 0).
+//!   Term j is left out of the sums from τ_j = ln(c_j)/Re λ_j on, c_j = min_r
+//!   10⁻²⁰·S_r/|s_rj| over the rows r (S_r = |p_r(0)| + Σ_j |s_rj|, the row's size at the
+//!   phase start; likewise for D with its pair weights), so what it would still add is
+//!   below 10⁻²⁰ S_r. The terms are ordered by τ_j, and a phase sums only the leading
+//!   ones: after the friction jumps the high modes (β ω² damping) drop out within tens of
+//!   milliseconds, and in the paper's final stuck phase 3 of 20 terms remain after 6 s.
+//!   Slow terms (|λ| < 100/s) are never left out.
+//!
+//! Measured on the paper's run (10 elements, 5001 samples, 13 phases; `benches/`, a loaded
+//! 2-core machine): the samples had cost 8 µs each (the state in the paper's coordinates,
+//! O(nT), then the driver's accelerations, energies and the dissipation's double sum); the
+//! map costs 0.5 µs on average (dense while slipping, sparse and pruned when stuck). The
+//! run is then 5 ms, of which the samples are half, the event search a fifth and the phase
+//! set-ups a sixth; a cold run adds the decompositions (about 7 ms: the complex Schur form
+//! of the 41 × 41 slip matrix and its refinement, and the two symmetric modal analyses).
+//!
+//! # Decompositions shared between runs
+//! The bases and the solutions of the joint modes depend only on the arm, the kept modes,
+//! the hub law and the Rayleigh coefficients, not on the state: a sweep over the object's
+//! velocity decomposes the same matrices at every point. They are kept in a process-wide,
+//! memory-bounded cache keyed by those exact inputs (bit patterns) and by how each was
+//! derived (`cache.rs`; [`CACHE_BYTES`]), so a run gets the very object it would have computed — no result
+//! changes (`tests::cached_decompositions_change_no_bit`).
+//!
 //! # Events
 //! The driver's event functions are affine in z: the joint rate s q̇1 − Δ and s q̇1 while
 //! slipping, ±τ_friction − τ_s while stuck. Each is g(τ) = p(τ) + Σ Re(s_j e^{λ_j τ}). The
@@ -112,9 +161,17 @@
 //! finite; a touch that does not cross is passed, a dip below zero is found. The root is
 //! then refined by Brent's method to machine precision, with the same crossing rules as
 //! the explicit integrators (direction filter; a crossing within the quiet window after a
-//! restart is the start point's own).
+//! restart is the start point's own). In a stable phase the bound holds for any span
+//! (|E_j| does not grow), so a step that reaches past the sample interval proves the sign
+//! up to its end: that reach is kept per signal, and the intervals inside it are not
+//! searched again (a stuck joint far from breakaway is checked once; the searched
+//! intervals, and so the located times, are those of the plain march).
 
+mod cache;
 mod modal;
+mod sampler;
+
+pub use cache::{CACHE_BYTES, clear_decomposition_cache, decomposition_cache_size};
 
 use super::settings::FiniteMotion;
 #[cfg(doc)]
@@ -123,8 +180,10 @@ use super::simulate::{ArmOutputs, ArmSystem, Emitted, Joint, PropagateError, Pro
 use crate::friction::JointMode;
 use crate::integrate::events::{brent, crosses};
 use crate::integrate::{Direction, SampleClock, SampleTimes, Stats, Stop};
+use cache::{ArmKey, Recipe};
 use modal::{Basis, C64, HubLaw, ModeSolution};
-use std::rc::Rc;
+use sampler::Sampler;
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Errors of the exact propagator.
@@ -194,6 +253,12 @@ impl Signal {
                 p[d] += l * poly[c][d];
             }
         }
+        // ℓ by coordinate (each coordinate at most once in `ell`).
+        let mut dense: Vec<Option<f64>> = vec![None; poly.len()];
+        for &(c, l) in ell {
+            debug_assert!(dense[c].is_none());
+            dense[c] = Some(l);
+        }
         let s = sol
             .terms
             .iter()
@@ -201,10 +266,8 @@ impl Signal {
             .map(|(t, c)| {
                 let mut acc = C64::new(0.0, 0.0);
                 for &(i, w) in &t.w {
-                    for &(c2, l) in ell {
-                        if c2 == i {
-                            acc += w * l;
-                        }
+                    if let Some(l) = dense[i] {
+                        acc += w * l;
                     }
                 }
                 acc * c
@@ -342,12 +405,10 @@ struct Dissipation {
 struct Phase {
     t0: f64,
     joint: Joint,
-    sol: Rc<ModeSolution>,
-    basis: Rc<Basis>,
+    sol: Arc<ModeSolution>,
+    basis: Arc<Basis>,
     /// B p(τ): the polynomial part in the paper's coordinates (2n entries).
     poly_physical: Vec<[f64; 3]>,
-    /// p(τ) in modal coordinates (2k entries).
-    poly: Vec<[f64; 3]>,
     coef: Vec<C64>,
     lambda: Vec<C64>,
     /// Stuck joint angle, rad.
@@ -364,6 +425,11 @@ struct Phase {
     quiet: f64,
     /// Term indices by ascending |λ| (for the event bound's slow/fast split).
     order: Vec<usize>,
+    /// Per event signal: phase time up to which its sign is proven constant.
+    clear_until: Vec<f64>,
+    /// Whether no term grows (Re λ ≤ 0): a safe step then holds for any span.
+    stable: bool,
+    sampler: Sampler,
 }
 
 /// The exact propagator ([module docs](self)).
@@ -374,9 +440,10 @@ pub(crate) struct ExactPropagator {
     n: usize,
     alpha: f64,
     beta: f64,
-    free_basis: Option<Rc<Basis>>,
-    locked_basis: Option<Rc<Basis>>,
-    solutions: Vec<(JointKey, Rc<ModeSolution>)>,
+    free_basis: Option<Arc<Basis>>,
+    locked_basis: Option<Arc<Basis>>,
+    solutions: Vec<(JointKey, Arc<ModeSolution>)>,
+    arm_key: ArmKey,
     phase: Option<Phase>,
     finished: bool,
     pending_restart: bool,
@@ -394,8 +461,6 @@ pub(crate) struct ExactPropagator {
     /// Flexible modes kept per joint mode (None: all). A truncated basis samples from the
     /// modal coordinates ([`ExactPropagator::outputs_at`]), not from the state.
     modes: Option<usize>,
-    z: Vec<f64>,
-    z_acc: Vec<f64>,
     /// Energy (J) and angular momentum (kg m²/s) dropped by the truncation so far.
     truncation: (f64, f64),
     /// Physical minus modal energy and momentum of the state at the last event.
@@ -418,6 +483,7 @@ impl ExactPropagator {
         let (alpha, beta) = sys.eq.damping().map_or((0.0, 0.0), |d| {
             (d.mass_coefficient, d.stiffness_coefficient)
         });
+        let modes = motion.settings.kept_modes(sys.eq.mesh().elements);
         let mut p = ExactPropagator {
             t: t0,
             t_end,
@@ -428,6 +494,7 @@ impl ExactPropagator {
             free_basis: None,
             locked_basis: None,
             solutions: Vec::new(),
+            arm_key: ArmKey::of(&sys.eq, modes),
             phase: None,
             finished: false,
             pending_restart: false,
@@ -439,9 +506,7 @@ impl ExactPropagator {
             step_factor: Vec::new(),
             sample_interval,
             recurrences: 0,
-            modes: motion.settings.kept_modes(sys.eq.mesh().elements),
-            z: Vec::new(),
-            z_acc: Vec::new(),
+            modes,
             truncation: (0.0, 0.0),
             end_defect: (0.0, 0.0),
         };
@@ -453,16 +518,21 @@ impl ExactPropagator {
         &mut self,
         sys: &ArmSystem,
         key: JointKey,
-    ) -> Result<(Rc<ModeSolution>, Rc<Basis>), ExactError> {
+    ) -> Result<(Arc<ModeSolution>, Arc<Basis>), ExactError> {
         let locked = key == JointKey::Stick;
+        let (arm, modes) = (self.arm_key, self.modes);
         let basis = if locked {
             if self.locked_basis.is_none() {
-                self.locked_basis = Some(Rc::new(Basis::locked(&sys.eq, self.modes)?));
+                self.locked_basis = Some(cache::basis(arm, Recipe::LockedBasis, || {
+                    Basis::locked(&sys.eq, modes)
+                })?);
             }
             self.locked_basis.clone()
         } else {
             if self.free_basis.is_none() {
-                self.free_basis = Some(Rc::new(Basis::free(&sys.eq, self.modes)?));
+                self.free_basis = Some(cache::basis(arm, Recipe::FreeBasis, || {
+                    Basis::free(&sys.eq, modes)
+                })?);
             }
             self.free_basis.clone()
         }
@@ -478,14 +548,27 @@ impl ExactPropagator {
                 .map(|(_, sol)| sol.clone()),
             _ => None,
         };
-        let sol = match (locked, other) {
-            (true, _) => ModeSolution::locked(&basis, self.alpha, self.beta)?,
-            (false, Some(sol)) => sol.with_torque(&basis, hub_law(sys, key).torque)?,
-            (false, None) => {
-                ModeSolution::moving(&basis, hub_law(sys, key), self.alpha, self.beta)?
+        // Each recipe names exactly what is computed (the second slip direction from the
+        // first one's decomposition), so a cached solution is the one this run would build.
+        let (alpha, beta) = (self.alpha, self.beta);
+        let sol = match (locked, other, key) {
+            (true, _, _) => cache::solution(arm, Recipe::locked(alpha, beta), || {
+                ModeSolution::locked(&basis, alpha, beta)
+            })?,
+            (false, Some(sol), JointKey::Slip(s)) => {
+                let from = hub_law(sys, JointKey::Slip(-s));
+                let torque = hub_law(sys, key).torque;
+                cache::solution(arm, Recipe::retorqued(from, alpha, beta, torque), || {
+                    sol.with_torque(&basis, torque)
+                })?
+            }
+            (false, _, _) => {
+                let law = hub_law(sys, key);
+                cache::solution(arm, Recipe::moving(law, alpha, beta), || {
+                    ModeSolution::moving(&basis, law, alpha, beta)
+                })?
             }
         };
-        let sol = Rc::new(sol);
         self.solutions.push((key, sol.clone()));
         Ok((sol, basis))
     }
@@ -623,7 +706,19 @@ impl ExactPropagator {
         self.recurrences = RECURRENCE_SPAN;
         let mut order: Vec<usize> = (0..lambda.len()).collect();
         order.sort_by(|&i, &j| lambda[i].norm().total_cmp(&lambda[j].norm()));
+        let sampler = Sampler::new(
+            &sol,
+            &basis,
+            &poly,
+            &coef,
+            sys.eq.mesh().tip(),
+            &hub_signal,
+            &dissipation,
+        );
         self.phase = Some(Phase {
+            clear_until: vec![f64::NEG_INFINITY; events.len()],
+            stable: lambda.iter().all(|l| l.re <= 0.0),
+            sampler,
             t0: self.t,
             joint: sys.joint,
             locked_angle: self.y[0],
@@ -639,12 +734,9 @@ impl ExactPropagator {
             sol,
             basis,
             poly_physical,
-            poly,
             coef,
             lambda,
         });
-        self.z = vec![0.0; 2 * k];
-        self.z_acc = vec![0.0; k];
         Ok(())
     }
 
@@ -691,102 +783,49 @@ impl ExactPropagator {
         let phase = self.phase.as_ref().expect("phase");
         let lambda = &phase.lambda;
         let d = dissipated(&phase.dissipation, tau, &self.e, lambda);
-        match phase.joint {
-            Joint::Friction(JointMode::Stick) => (
-                phase.w_start - d,
-                phase.a_start + phase.hub_signal.integral(tau, &self.e, lambda),
-            ),
-            _ => {
-                let (l, q10) = (phase.law, phase.q1_start);
-                let int_q1 = if l.stiffness != 0.0 {
-                    phase.hub_signal.integral(tau, &self.e, lambda)
-                } else {
-                    0.0
-                };
-                (
-                    phase.w_start + l.torque * (q1 - q10)
-                        - 0.5 * l.stiffness * (q1 * q1 - q10 * q10)
-                        - d,
-                    phase.a_start + l.torque * tau - l.damping * (q1 - q10) - l.stiffness * int_q1,
-                )
-            }
-        }
+        let hub_integral = phase.hub_signal.integral(tau, &self.e, lambda);
+        quadratures(phase, tau, q1, d, hub_integral)
     }
 
     /// The sampled quantities at phase time τ from the modal coordinates z = (η, η̇)
-    /// (uses `self.e`): O(k²) instead of the O(nk) of the state. With the M₀-orthonormal,
-    /// K-orthogonal basis, T = ½|η̇|², V = ½Σω²η², p1 = mᵀη̇, and η̈ = f̃ − C̃η̇ − K̃η.
+    /// (uses `self.e`), by the phase's [`Sampler`]: with the M₀-orthonormal, K-orthogonal
+    /// basis, T = ½|η̇|², V = ½Σω²η², and the angle, tip, rates, accelerations, p1 and
+    /// the quadratures as rows of one real map of w = (Re E, Im E).
     fn outputs_at(&mut self, sys: &ArmSystem, tau: f64) -> ArmOutputs {
         self.stats.evaluations += 1;
-        let phase = self.phase.as_ref().expect("phase");
-        let sol = &phase.sol;
+        let phase = self.phase.as_mut().expect("phase");
         let basis = &phase.basis;
-        let k = sol.k;
-        let z = &mut self.z;
-        for (zi, p) in z.iter_mut().zip(&phase.poly) {
-            *zi = p[0] + tau * (p[1] + tau * p[2]);
-        }
-        for ((t, c), e) in sol.terms.iter().zip(&phase.coef).zip(&self.e) {
-            let ce = c * e;
-            for &(i, w) in &t.w {
-                z[i] += ce.re * w.re - ce.im * w.im;
-            }
-        }
-        z[0] += sol.integrated_rate(&phase.coef, &self.e, tau);
-        let (eta, eta_dot) = z.split_at(k);
-        let acc = &mut self.z_acc;
-        for i in 0..k {
-            let (ks, cs) = (
-                &sol.stiffness[i * k..(i + 1) * k],
-                &sol.damping[i * k..(i + 1) * k],
-            );
-            acc[i] = sol.force[i]
-                - ks.iter().zip(eta).map(|(a, b)| a * b).sum::<f64>()
-                - cs.iter().zip(eta_dot).map(|(a, b)| a * b).sum::<f64>();
-        }
-        let tip = sys.eq.mesh().tip();
-        let row = |r: usize, x: &[f64]| -> f64 {
-            basis.to_q[r * k..(r + 1) * k]
-                .iter()
-                .zip(x)
-                .map(|(a, b)| a * b)
-                .sum()
-        };
+        let k = basis.k;
+        let v = phase.sampler.eval(tau, &self.e, &phase.lambda);
+        let (eta, eta_dot) = v.z.split_at(k);
         let stuck = phase.joint == Joint::Friction(JointMode::Stick);
         let (q1, q1dot, q1ddot) = if stuck {
             (phase.locked_angle, 0.0, 0.0)
         } else {
-            (row(0, eta), row(0, eta_dot), row(0, acc))
+            (v.joint_angle, v.joint_rate, v.joint_acceleration)
         };
-        let kinetic = 0.5 * eta_dot.iter().map(|v| v * v).sum::<f64>();
-        let strain = 0.5
-            * eta
-                .iter()
-                .zip(&basis.omega2)
-                .map(|(x, w2)| w2 * x * x)
-                .sum::<f64>();
-        let momentum: f64 = basis.momentum.iter().zip(eta_dot).map(|(a, b)| a * b).sum();
+        let kinetic = 0.5 * sampler::dot(eta_dot, eta_dot);
+        let strain = 0.5 * weighted_squares(&basis.omega2, eta);
         let motor = sys.control.map_or(0.0, |c| c.torque(q1, q1dot));
         let (torque, friction) = match (sys.joint, sys.friction) {
-            (Joint::Friction(JointMode::Stick), _) => {
-                let hold: f64 = basis.hold.iter().zip(acc.iter()).map(|(a, b)| a * b).sum();
-                (hold, hold - motor)
-            }
+            (Joint::Friction(JointMode::Stick), _) => (v.hold, v.hold - motor),
             (Joint::Friction(JointMode::Slip(s)), Some(f)) => {
                 let fr = f.slip_torque(s, q1dot);
                 (motor + fr, fr)
             }
             _ => (motor, 0.0),
         };
-        let (tip_q, tip_v, tip_a) = (row(tip, eta), row(tip, eta_dot), row(tip, acc));
-        let (work, angular_impulse) = self.quadratures(tau, q1);
+        let (tip, tip_rate, tip_acceleration, momentum) =
+            (v.tip, v.tip_rate, v.tip_acceleration, v.momentum);
+        let (d, hub_integral) = (v.dissipated, v.hub_integral);
+        let (work, angular_impulse) = quadratures(phase, tau, q1, d, hub_integral);
         ArmOutputs {
             joint_angle: q1,
             joint_rate: q1dot,
-            tip_deflection: tip_q,
-            tip_rate: tip_v,
+            tip_deflection: tip,
+            tip_rate,
             joint_acceleration: q1ddot,
-            tip_acceleration: tip_a,
+            tip_acceleration,
             kinetic_energy: kinetic,
             strain_energy: strain,
             angular_momentum: momentum,
@@ -820,9 +859,15 @@ impl ExactPropagator {
             self.recurrences = 0;
         }
         let mut best: Option<(usize, f64, Direction)> = None;
-        for (index, sig, dir) in &phase.events {
+        let phase = self.phase.as_mut().expect("phase");
+        for (slot, (index, sig, dir)) in phase.events.iter().enumerate() {
             let start = tau_a.max(phase.quiet);
             if start >= tau_b {
+                continue;
+            }
+            let upper = best.map_or(tau_b, |(_, t, _)| t);
+            // A safe step from an earlier search reaches past this interval: no crossing.
+            if upper < phase.clear_until[slot] {
                 continue;
             }
             if start.to_bits() == tau_a.to_bits() {
@@ -836,11 +881,12 @@ impl ExactPropagator {
                 order: &phase.order,
                 t0: phase.t0,
                 direction: *dir,
+                stable: phase.stable,
             };
-            let upper = best.map_or(tau_b, |(_, t, _)| t);
             let end = (upper.to_bits() == tau_b.to_bits()).then_some(&self.e_next[..]);
-            let (found, steps) =
+            let (found, steps, clear) =
                 march.first_crossing(start, upper, end, &mut self.e_march, &mut self.e_tmp)?;
+            phase.clear_until[slot] = clear;
             self.stats.event_evaluations += steps;
             if let Some((root, direction)) = found {
                 best = Some((*index, root, direction));
@@ -848,6 +894,37 @@ impl ExactPropagator {
         }
         Ok(best)
     }
+}
+
+/// (W, A) at phase time τ from q1, the dissipation D = ∫η̇ᵀC̃η̇ and the integral of the
+/// phase's hub signal (q1, or the holding torque when stuck).
+fn quadratures(phase: &Phase, tau: f64, q1: f64, d: f64, hub_integral: f64) -> (f64, f64) {
+    match phase.joint {
+        Joint::Friction(JointMode::Stick) => (phase.w_start - d, phase.a_start + hub_integral),
+        _ => {
+            let (l, q10) = (phase.law, phase.q1_start);
+            let int_q1 = if l.stiffness != 0.0 {
+                hub_integral
+            } else {
+                0.0
+            };
+            (
+                phase.w_start + l.torque * (q1 - q10)
+                    - 0.5 * l.stiffness * (q1 * q1 - q10 * q10)
+                    - d,
+                phase.a_start + l.torque * tau - l.damping * (q1 - q10) - l.stiffness * int_q1,
+            )
+        }
+    }
+}
+
+/// Σ w_i x_i² with four partial sums.
+fn weighted_squares(w: &[f64], x: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    for (i, (a, b)) in w.iter().zip(x).enumerate() {
+        acc[i % 4] += a * b * b;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 /// The search for the first accepted zero crossing of one event signal.
@@ -858,12 +935,17 @@ struct March<'a> {
     /// Phase start (for the time in errors and the minimal step), s.
     t0: f64,
     direction: Direction,
+    /// No term grows: the last safe step's reach holds beyond `upper` too.
+    stable: bool,
 }
 
 impl March<'_> {
     /// The first crossing in (start, upper] that `direction` accepts, located to machine
-    /// precision: (τ, direction) or None, and the number of steps taken. `e` holds
-    /// e^{λ start} on entry (scratch after); `end` is e^{λ upper} if known.
+    /// precision: (τ, direction) or None, the number of steps taken, and the phase time up
+    /// to which the signal is proven not to change sign when none was found (the reach of
+    /// the last safe step; −∞ otherwise). `e` holds e^{λ start} on entry (scratch after);
+    /// `end` is e^{λ upper} if known.
+    #[allow(clippy::type_complexity)]
     fn first_crossing(
         &self,
         start: f64,
@@ -871,11 +953,12 @@ impl March<'_> {
         end: Option<&[C64]>,
         e: &mut Vec<C64>,
         tmp: &mut Vec<C64>,
-    ) -> Result<(Option<(f64, Direction)>, u64), ExactError> {
+    ) -> Result<(Option<(f64, Direction)>, u64, f64), ExactError> {
         let (sig, lambda) = (self.signal, self.lambda);
         let mut ta = start;
         let (mut ga, mut gpa) = sig.value_slope(ta, e, lambda);
         let mut steps = 0u64;
+        let mut clear = f64::NEG_INFINITY;
         while ta < upper {
             steps += 1;
             if steps > MAX_MARCH_STEPS {
@@ -886,6 +969,13 @@ impl March<'_> {
             }
             let sigma = if ga != 0.0 { ga.signum() } else { gpa.signum() };
             let h = sig.safe_step(ta, ga, sigma, e, lambda, self.order, upper - ta);
+            // g keeps its (non-zero) sign on [ta, ta + h]; for a stable phase the bound does
+            // not depend on the span, so this holds past `upper` as well.
+            clear = if self.stable && ga != 0.0 && h > 0.0 {
+                ta + h
+            } else {
+                f64::NEG_INFINITY
+            };
             let min_step = 4.0 * f64::EPSILON * (self.t0 + ta).abs().max(1.0);
             let tb = (ta + h.max(min_step)).min(upper);
             match end {
@@ -911,7 +1001,7 @@ impl March<'_> {
                         gb,
                         EVENT_TOL,
                     );
-                    return Ok((Some((root, direction)), steps));
+                    return Ok((Some((root, direction)), steps, f64::NEG_INFINITY));
                 }
             }
             ta = tb;
@@ -919,7 +1009,7 @@ impl March<'_> {
             gpa = gpb;
             std::mem::swap(e, tmp);
         }
-        Ok((None, steps))
+        Ok((None, steps, clear))
     }
 }
 
@@ -968,25 +1058,8 @@ fn hub_law(sys: &ArmSystem, key: JointKey) -> HubLaw {
 fn dissipation(sol: &ModeSolution, poly: &[[f64; 3]], coef: &[C64], k: usize) -> Dissipation {
     let terms = &sol.terms;
     let cm = &sol.damping;
-    // C̃ W_j^v for each term, and C̃ p_v.
-    let cw: Vec<Vec<C64>> = terms
-        .iter()
-        .map(|t| {
-            let mut g = vec![C64::new(0.0, 0.0); k];
-            for &(i, w) in &t.w {
-                if i >= k {
-                    let a = i - k;
-                    for (b, gb) in g.iter_mut().enumerate() {
-                        let c = cm[b * k + a];
-                        if c != 0.0 {
-                            *gb += w * c;
-                        }
-                    }
-                }
-            }
-            g
-        })
-        .collect();
+    let nt = terms.len();
+    // C̃ p_v (the pair weights Γ, Γ' of the terms are the solution's).
     let pv: Vec<f64> = (0..k).map(|i| poly[k + i][0]).collect();
     let cpv: Vec<f64> = (0..k)
         .map(|b| (0..k).map(|a| cm[b * k + a] * pv[a]).sum())
@@ -1008,23 +1081,18 @@ fn dissipation(sol: &ModeSolution, poly: &[[f64; 3]], coef: &[C64], k: usize) ->
     let mut products = Vec::new();
     let mut direct = Vec::new();
     let mut constant = 0.0;
+    let sizes: Vec<f64> = terms.iter().map(|t| t.lambda.norm()).collect();
     for (i, ti) in terms.iter().enumerate() {
         for (j, tj) in terms.iter().enumerate() {
-            let mut g = C64::new(0.0, 0.0);
-            let mut gc = C64::new(0.0, 0.0);
-            for &(a, w) in &ti.w {
-                if a >= k {
-                    g += w * cw[j][a - k];
-                    gc += w * cw[j][a - k].conj();
-                }
-            }
-            if g.norm() == 0.0 && gc.norm() == 0.0 {
+            let (g, gc) = sol.gamma[i * nt + j];
+            let zero = |z: C64| z.re == 0.0 && z.im == 0.0;
+            if zero(g) && zero(gc) {
                 continue;
             }
             let (ci, cj) = (coef[i], coef[j]);
             let s1 = ti.lambda + tj.lambda;
             let s2 = ti.lambda + tj.lambda.conj();
-            let scale = ti.lambda.norm().max(tj.lambda.norm());
+            let scale = sizes[i].max(sizes[j]);
             let a1 = ci * cj * g * 0.5;
             let a2 = ci * cj.conj() * gc * 0.5;
             let (r1, r2);
@@ -1069,8 +1137,9 @@ fn dissipation(sol: &ModeSolution, poly: &[[f64; 3]], coef: &[C64], k: usize) ->
 /// joint's viscous decay, lightly damped self-pairs) go through φ directly instead:
 /// |s| below 1e-6 of the terms' size or below [`SLOW_EXPONENT`].
 fn product_form(s: C64, scale: f64) -> bool {
-    let size = s.norm();
-    size > 1e-6 * scale && size > SLOW_EXPONENT
+    // |s|² against the squared bounds: no square root (hypot) per pair.
+    let size2 = s.norm_sqr();
+    size2 > (1e-6 * scale).powi(2) && size2 > SLOW_EXPONENT * SLOW_EXPONENT
 }
 
 /// Exponents slower than this (1/s) are never put in the product form: over a phase
@@ -1127,7 +1196,9 @@ impl Propagator for ExactPropagator {
         }
         let tol = |t: f64| 4.0 * f64::EPSILON * t.abs().max(1.0);
         let t0 = self.phase.as_ref().expect("phase").t0;
-        let modal = self.modes.is_some();
+        // Samples come from the modal coordinates (the phase's sampler); the state y is
+        // evaluated only where the driver needs it (events, the end).
+        let truncated = self.modes.is_some();
         while let Some(ts) = clock.peek() {
             let d = ts - self.t;
             if d > tol(self.t) {
@@ -1135,16 +1206,12 @@ impl Propagator for ExactPropagator {
             }
             if d.abs() <= tol(self.t) {
                 // `self.e` holds E at τ = t − t0 throughout.
-                if modal {
-                    let o = self.outputs_at(sys, self.t - t0);
-                    on_sample(ts, Emitted::Outputs(o));
-                } else {
-                    on_sample(ts, Emitted::State(&self.y));
-                }
+                let o = self.outputs_at(sys, self.t - t0);
+                on_sample(ts, Emitted::Outputs(o));
             }
             clock.pop();
         }
-        // With modal sampling, `self.y` lags: it holds the state at `self.t` only at stops.
+        // `self.y` lags: it holds the state at `self.t` only at stops.
         let mut state_stale = false;
         let mut buf = vec![0.0; self.y.len()];
         loop {
@@ -1166,7 +1233,7 @@ impl Propagator for ExactPropagator {
                 if !buf.iter().all(|x| x.is_finite()) {
                     return Err(ExactError::NonFinite { time }.into());
                 }
-                if modal {
+                if truncated {
                     let o = self.outputs_at(sys, tau);
                     let (q, v) = (&buf[..self.n], &buf[self.n..2 * self.n]);
                     let e = sys.eq.kinetic_energy(q, v) + sys.eq.strain_energy(q);
@@ -1180,12 +1247,8 @@ impl Propagator for ExactPropagator {
                     if ts > time {
                         break;
                     }
-                    if modal {
-                        let o = self.outputs_at(sys, tau);
-                        on_sample(ts, Emitted::Outputs(o));
-                    } else {
-                        on_sample(ts, Emitted::State(&buf));
-                    }
+                    let o = self.outputs_at(sys, tau);
+                    on_sample(ts, Emitted::Outputs(o));
                     clock.pop();
                 }
                 self.y.copy_from_slice(&buf);
@@ -1199,7 +1262,7 @@ impl Propagator for ExactPropagator {
             }
             let tau = t_next - t0;
             std::mem::swap(&mut self.e, &mut self.e_next);
-            if modal && next.is_some() {
+            if next.is_some() {
                 let o = self.outputs_at(sys, tau);
                 if ![o.joint_angle, o.tip_deflection, o.kinetic_energy, o.work]
                     .iter()
@@ -1220,10 +1283,6 @@ impl Propagator for ExactPropagator {
             self.y.copy_from_slice(&buf);
             self.t = t_next;
             state_stale = false;
-            if next.is_some() {
-                on_sample(t_next, Emitted::State(&self.y));
-                clock.pop();
-            }
             if t_next >= self.t_end {
                 self.finished = true;
             }
@@ -1486,12 +1545,14 @@ mod tests {
             order: &[0, 1],
             t0: 0.0,
             direction,
+            stable: true,
         };
         let mut e = vec![C64::new(1.0, 0.0); 2];
         let mut tmp = e.clone();
-        march
+        let (found, steps, _) = march
             .first_crossing(0.0, 2.0 * TAU / omega, None, &mut e, &mut tmp)
-            .unwrap()
+            .unwrap();
+        (found, steps)
     }
 
     #[test]
@@ -1511,6 +1572,49 @@ mod tests {
         let (found, _) = cosine_march(1.0 - 1e-8, Direction::Rising);
         let (tau_up, _) = found.expect("the rise is found");
         assert!(tau_up > tau && (tau_up - (TAU / 3.0 - exact)).abs() < 1e-6);
+    }
+
+    /// The run's samples and summary as bits (the wall time left out).
+    fn fingerprint(s: &crate::scenario::Scenario) -> Vec<u64> {
+        let r = crate::dynamics::simulate(&s.problem, s.elements, &s.motion, &mut |_| {})
+            .expect("runs");
+        let m = &r.summary;
+        let mut bits: Vec<u64> = r
+            .samples
+            .iter()
+            .flat_map(|x| x.numbers().map(f64::to_bits))
+            .collect();
+        bits.extend(
+            [
+                m.final_joint_angle,
+                m.settle_time.unwrap_or(-1.0),
+                m.peak_root_moment,
+                m.energy_balance_error,
+                m.momentum_balance_error,
+                m.reset_impulse_total,
+            ]
+            .map(f64::to_bits),
+        );
+        bits.extend([m.stick_slip_switches as u64, m.phases]);
+        bits
+    }
+
+    #[test]
+    fn cached_decompositions_change_no_bit() {
+        // Two approach speeds share the arm: the second run takes every decomposition
+        // from the cache, and must give the same bits as a cold run of its own.
+        let mut s = crate::scenario::Scenario::paper();
+        s.motion.settings.integrator = crate::dynamics::Integrator::Exact;
+        let mut other = s.clone();
+        other.problem.object.velocity = [0.0, -1.37];
+        clear_decomposition_cache();
+        let cold = fingerprint(&other);
+        clear_decomposition_cache();
+        let first = fingerprint(&s);
+        let warm = fingerprint(&other);
+        assert!(decomposition_cache_size().0 >= 4);
+        assert_eq!(cold, warm, "cached decompositions changed the run");
+        assert_eq!(first, fingerprint(&s));
     }
 
     #[test]

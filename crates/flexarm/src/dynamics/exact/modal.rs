@@ -318,6 +318,17 @@ impl Basis {
         }
     }
 
+    /// Approximate heap size, bytes (for the cache's budget).
+    pub fn bytes(&self) -> usize {
+        8 * (self.to_q.len()
+            + self.from_q.len()
+            + self.omega2.len()
+            + self.mass_form.len()
+            + self.hub.len()
+            + self.hold.len()
+            + self.momentum.len())
+    }
+
     /// η = P q.
     pub fn project(&self, q: &[f64], out: &mut [f64]) {
         let n = q.len();
@@ -419,6 +430,9 @@ pub(crate) struct ModeSolution {
     /// Whether C̃ and K̃ are diagonal (classical modes).
     #[cfg_attr(not(test), allow(dead_code))]
     pub classical: bool,
+    /// (Γ_ij, Γ'_ij) = (W_iᵀC̃W_j, W_iᵀC̃W̄_j) over the rate entries, T × T row-major: the
+    /// dissipation's pair weights, shared by every phase of the joint mode.
+    pub gamma: Vec<(C64, C64)>,
 }
 
 /// Near-critical oscillators are split to this relative distance from the double root.
@@ -544,6 +558,7 @@ impl ModeSolution {
             damping,
             stiffness,
             classical,
+            gamma: Vec::new(),
         };
         if classical {
             sol.build_oscillators(basis)?;
@@ -565,7 +580,36 @@ impl ModeSolution {
             sol.physical_re.extend_from_slice(&re);
             sol.physical_im.extend_from_slice(&im);
         }
+        sol.gamma = pair_weights(&sol.terms, &sol.damping, k);
         Ok(sol)
+    }
+
+    /// Approximate heap size, bytes (for the cache's budget).
+    pub fn bytes(&self) -> usize {
+        let t = self.terms.len();
+        let w: usize = self.terms.iter().map(|t| t.w.len()).sum();
+        let lu = match &self.amplitudes {
+            Amplitudes::Dense { columns, .. } => 16 * columns.len() * columns.len(),
+            Amplitudes::Oscillators(o) => 32 * o.len(),
+        };
+        let m = self.core.len();
+        8 * (self.physical_re.len() + self.physical_im.len())
+            + 24 * w
+            + 32 * self.gamma.len()
+            + lu
+            + 8 * m * m
+            + 8 * (self.damping.len() + self.stiffness.len())
+            + 64 * t
+    }
+
+    /// Whether η₀ is the quadrature of a damped rate ([`Self::integrated_rate`]).
+    pub fn integrates_rate(&self) -> bool {
+        self.cyclic && !self.polynomial_rate
+    }
+
+    /// The η̇₀ entry of term `j`'s W (zero unless [`Self::integrates_rate`]).
+    pub fn rate_entry(&self, j: usize) -> C64 {
+        self.rate_entries[j]
     }
 
     fn build_oscillators(&mut self, basis: &Basis) -> Result<(), ExactError> {
@@ -873,6 +917,44 @@ impl ModeSolution {
             .map(|((t, r), (c, e))| (c * r * super::phi_given(t.lambda, tau, *e)).re)
             .sum()
     }
+}
+
+/// (W_iᵀC̃W_j, W_iᵀC̃W̄_j) over the rate entries of the terms (T × T, row-major).
+fn pair_weights(terms: &[Term], cm: &[f64], k: usize) -> Vec<(C64, C64)> {
+    // C̃ W_j^v for each term.
+    let cw: Vec<Vec<C64>> = terms
+        .iter()
+        .map(|t| {
+            let mut g = vec![C64::new(0.0, 0.0); k];
+            for &(i, w) in &t.w {
+                if i >= k {
+                    let a = i - k;
+                    for (b, gb) in g.iter_mut().enumerate() {
+                        let c = cm[b * k + a];
+                        if c != 0.0 {
+                            *gb += w * c;
+                        }
+                    }
+                }
+            }
+            g
+        })
+        .collect();
+    let mut out = Vec::with_capacity(terms.len() * terms.len());
+    for ti in terms {
+        for cwj in &cw {
+            let mut g = C64::new(0.0, 0.0);
+            let mut gc = C64::new(0.0, 0.0);
+            for &(a, w) in &ti.w {
+                if a >= k {
+                    g += w * cwj[a - k];
+                    gc += w * cwj[a - k].conj();
+                }
+            }
+            out.push((g, gc));
+        }
+    }
+    out
 }
 
 /// Eigenvalues and right eigenvectors of a real matrix: complex Schur form (nalgebra), then
