@@ -6,20 +6,27 @@
 //!   damping on) with DOP853 (the baseline of the ratios);
 //! * `paper_experiment_10s_dopri5` — the same with DOPRI5;
 //! * `paper_experiment_10s_exact` — the same with the exact propagator (what `flexarm
-//!   simulate` does: `integrator = "auto"`);
-//! * `free_undamped_10s/{exact,dop853}` — the frictionless, undamped run (no control) with
-//!   the exact propagator and with DOP853 at rtol 1e-10, atol 1e-12;
+//!   simulate` does: `integrator = "auto"`), its joint modes' decompositions found in the
+//!   process's cache after the first run (as for every point of a sweep but the first);
+//! * `paper_experiment_10s_exact_cold` — the same with the cache emptied before each run
+//!   (one process, one run: `flexarm simulate`);
+//! * `free_undamped_10s/{exact,exact_cold,dop853}` — the frictionless, undamped run (no
+//!   control) with the exact propagator (cached and cold decomposition) and with DOP853 at
+//!   rtol 1e-10, atol 1e-12;
 //! * `paper_experiment_10s_exact_mesh/N` — the paper's scenario with the exact propagator on
-//!   N = 20 (full basis), 40, 200 and 1000 elements (the lowest 40 modes);
+//!   N = 20 (full basis), 40, 200 and 1000 elements (the lowest 40 modes), cold (the cache
+//!   emptied before each run);
 //! * `stiffened_10s/{dop853,radau5}` — the paper's scenario with `model = "stiffened"`
 //!   (not piecewise linear), both at the default rtol 1e-8, atol 1e-10;
-//! * `stiffened_10s_radau5_mesh/N` — the same with RADAU5 on N = 20 and 40 elements;
+//! * `stiffened_10s_radau5_mesh/N` — the same with RADAU5 on N = 20, 40 and 200 elements;
 //! * `kane_spin_up_20s/{dop853,radau5}` — `scenarios/kane-spin-up.toml` (prescribed hub,
-//!   `stiffened`, 10 elements, rtol 1e-8).
+//!   `stiffened`, 10 elements, rtol 1e-8); `kane_spin_up_20s_radau5_mesh/N` the same with
+//!   RADAU5 on N = 100 elements.
 //!
 //! Run: `cargo bench -p flexarm --bench finite_motion`.
 
 use divan::Bencher;
+use flexarm::dynamics::exact::clear_decomposition_cache;
 use flexarm::dynamics::{ArmEquations, Damping, Hub, Integrator, Model, simulate};
 use flexarm::model::Arm;
 use flexarm::scenario::Scenario;
@@ -72,11 +79,21 @@ fn paper_experiment_10s_dopri5(b: Bencher) {
     b.bench(|| final_joint_angle(&s));
 }
 
-#[divan::bench(sample_count = 20)]
+#[divan::bench(sample_count = 200)]
 fn paper_experiment_10s_exact(b: Bencher) {
     let mut s = Scenario::paper();
     s.motion.settings.integrator = Integrator::Exact;
     b.bench(|| final_joint_angle(&s));
+}
+
+#[divan::bench(sample_count = 50)]
+fn paper_experiment_10s_exact_cold(b: Bencher) {
+    let mut s = Scenario::paper();
+    s.motion.settings.integrator = Integrator::Exact;
+    b.bench(|| {
+        clear_decomposition_cache();
+        final_joint_angle(&s)
+    });
 }
 
 #[divan::bench(args = [20, 40, 200, 1000], sample_count = 5)]
@@ -84,7 +101,10 @@ fn paper_experiment_10s_exact_mesh(b: Bencher, elements: usize) {
     let mut s = Scenario::paper();
     s.motion.settings.integrator = Integrator::Exact;
     s.elements = elements;
-    b.bench(|| final_joint_angle(&s));
+    b.bench(|| {
+        clear_decomposition_cache();
+        final_joint_angle(&s)
+    });
 }
 
 #[divan::bench(args = ["dop853", "radau5"], sample_count = 3)]
@@ -98,7 +118,7 @@ fn stiffened_10s(b: Bencher, integrator: &str) {
     b.bench(|| final_joint_angle(&s));
 }
 
-#[divan::bench(args = [20, 40], sample_count = 3)]
+#[divan::bench(args = [20, 40, 200], sample_count = 3)]
 fn stiffened_10s_radau5_mesh(b: Bencher, elements: usize) {
     let mut s = Scenario::paper();
     s.motion.settings.model = Model::Stiffened;
@@ -121,7 +141,19 @@ fn kane_spin_up_20s(b: Bencher, integrator: &str) {
     b.bench(|| final_joint_angle(&s));
 }
 
-#[divan::bench(args = ["exact", "dop853"], sample_count = 3)]
+#[divan::bench(args = [100], sample_count = 3)]
+fn kane_spin_up_20s_radau5_mesh(b: Bencher, elements: usize) {
+    let mut s = Scenario::from_path(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/kane-spin-up.toml"
+    )))
+    .unwrap();
+    s.motion.settings.integrator = Integrator::Radau5;
+    s.elements = elements;
+    b.bench(|| final_joint_angle(&s));
+}
+
+#[divan::bench(args = ["exact", "exact_cold", "dop853"], sample_count = 3)]
 fn free_undamped_10s(b: Bencher, integrator: &str) {
     let mut s = Scenario::paper();
     s.motion.friction = None;
@@ -130,8 +162,14 @@ fn free_undamped_10s(b: Bencher, integrator: &str) {
     s.motion.settings.rtol = 1e-10;
     s.motion.settings.atol = 1e-12;
     s.motion.settings.integrator = match integrator {
-        "exact" => Integrator::Exact,
+        "exact" | "exact_cold" => Integrator::Exact,
         _ => Integrator::Dop853,
     };
-    b.bench(|| final_joint_angle(&s));
+    let cold = integrator == "exact_cold";
+    b.bench(|| {
+        if cold {
+            clear_decomposition_cache();
+        }
+        final_joint_angle(&s)
+    });
 }

@@ -148,18 +148,96 @@ fn radau5_meshes() {
     let list: Vec<usize> = std::env::var("MESHES")
         .map(|v| v.split(",").map(|x| x.parse().unwrap()).collect())
         .unwrap_or(vec![10, 20, 40]);
+    let atol: f64 = std::env::var("ATOL").map_or(1e-10, |v| v.parse().unwrap());
     for elements in list {
-        let r = run(&s, elements, Integrator::Radau5, 1e-8);
+        let mut m = s.motion;
+        m.settings.integrator = Integrator::Radau5;
+        m.settings.rtol = 1e-8;
+        m.settings.atol = atol;
+        let r = simulate(&s.problem, elements, &m, &mut |_| {}).unwrap();
         let sm = &r.summary;
         eprintln!(
-            "N={elements}: wall {:.3} s, steps {} rej {} f {}, q1 {:.9}, switches {}, balance {:.1e}",
+            "N={elements}: wall {:.3} s, steps {} rej {} f {} jac {} fac {}, q1 {:.9}, switches {}, balance {:.1e}",
             sm.wall_time_s,
             sm.accepted_steps,
             sm.rejected_steps,
             sm.rhs_evaluations,
+            sm.jacobian_evaluations,
+            sm.factorizations,
             sm.final_joint_angle,
             sm.stick_slip_switches,
             sm.energy_balance_error
+        );
+    }
+}
+
+/// RADAU5's step follows the physics, not the mesh: on the `stiffened` capture (friction,
+/// damping) the accepted steps and Jacobians stay flat from 10 to 160 elements. Before the
+/// elastic forces were taken in strain form (`Mesh::bending_forces`) and the slopes'
+/// tolerance scaled by the element length (`atol/h`), rounding in K d put a floor under
+/// Newton's iteration that grew like N³: at 100 elements 19.9 k steps and 11.7 k Jacobians
+/// over 10 s against 8.3 k and 627 at 10 elements, at 200 elements 143 k steps.
+#[test]
+fn radau5_steps_follow_the_physics_not_the_mesh() {
+    let mut s = Scenario::paper();
+    s.motion.settings.model = Model::Stiffened;
+    s.motion.settings.duration = 2.0;
+    let counts: Vec<(u64, u64)> = [10, 160]
+        .iter()
+        .map(|&elements| {
+            let r = run(&s, elements, Integrator::Radau5, 1e-8);
+            (r.summary.accepted_steps, r.summary.jacobian_evaluations)
+        })
+        .collect();
+    let (steps, jacobians) = (
+        counts[1].0 as f64 / counts[0].0 as f64,
+        counts[1].1 as f64 / counts[0].1 as f64,
+    );
+    assert!(steps < 1.25 && jacobians < 1.5, "{counts:?}");
+}
+
+/// Issue 8's remaining cases: the undamped chattering run (the paper's scenario without
+/// `[damping]`) with DOP853, the exact propagator and RADAU5, and the Kane spin-up on 100
+/// elements with RADAU5.
+#[test]
+#[ignore = "measurement"]
+fn chattering_and_fine_spin_up() {
+    let mut s = Scenario::paper();
+    s.motion.damping = None;
+    let reference = run(&s, 10, Integrator::Exact, 1e-12);
+    // RADAU5 (measured: 70 s at rtol 1e-8 with 4 564 switches, 190 s at 1e-10 with 4 566
+    // and the final angle 5.6e-10 rad from the exact one) only with RADAU5=1.
+    let mut cases = vec![(Integrator::Dop853, 1e-8)];
+    if std::env::var_os("RADAU5").is_some() {
+        cases.extend([(Integrator::Radau5, 1e-8), (Integrator::Radau5, 1e-10)]);
+    }
+    for (integrator, rtol) in cases {
+        let r = run(&s, 10, integrator, rtol);
+        let (dq, dw) = max_diff(&reference, &r);
+        eprintln!(
+            "undamped {integrator:?} rtol {rtol:e}: switches {} vs {}, final {:.12} vs {:.12}, max |Δq1| {dq:.1e} |Δw| {dw:.1e}, wall {:.3} s (exact {:.4} s), steps {}",
+            r.summary.stick_slip_switches,
+            reference.summary.stick_slip_switches,
+            r.summary.final_joint_angle,
+            reference.summary.final_joint_angle,
+            r.summary.wall_time_s,
+            reference.summary.wall_time_s,
+            r.summary.accepted_steps
+        );
+    }
+    let kane = Scenario::from_path(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/kane-spin-up.toml"
+    )))
+    .unwrap();
+    for elements in [10, 100] {
+        let r = run(&kane, elements, Integrator::Radau5, 1e-8);
+        eprintln!(
+            "Kane {elements}: wall {:.3} s, steps {}, jac {}, peak tip {:.9}",
+            r.summary.wall_time_s,
+            r.summary.accepted_steps,
+            r.summary.jacobian_evaluations,
+            r.summary.peak_tip_deflection
         );
     }
 }

@@ -117,6 +117,90 @@ impl Mesh {
         self.assemble(|_| k)
     }
 
+    /// The bending forces K u of [`Self::stiffness_matrix`] for the nodal vectors `u` and
+    /// `v` at once (into `ku`, `kv`; `v` may be empty), evaluated element by element in
+    /// *strain form*, which is exact in exact arithmetic and far more accurate in floating
+    /// point on fine meshes. Returns the strain energies (½uᵀKu, ½vᵀKv) of the same pass
+    /// (0 for an empty `v`).
+    ///
+    /// On element [x_j, x_j + h] with nodal values (w₁, θ₁, w₂, θ₂) let Δ = (w₂ − w₁)/h be
+    /// the chord slope and e₁ = θ₁ − Δ, e₂ = θ₂ − Δ the end slopes measured from the chord.
+    /// The Hermite curvature is linear, κ(0) = −(4e₁ + 2e₂)/h, κ(h) = (2e₁ + 4e₂)/h, so the
+    /// strain energy ½∫EI κ² = (EI h/6)(κ(0)² + κ(0)κ(h) + κ(h)²) = (2EI/h)(e₁² + e₁e₂ + e₂²),
+    /// and with the end moments m₁ = (2EI/h)(2e₁ + e₂), m₂ = (2EI/h)(e₁ + 2e₂) and the
+    /// shear s = (m₁ + m₂)/h the element's forces ∂U/∂(w₁, θ₁, w₂, θ₂) are (s, m₁, −s, m₂).
+    /// For (w₁, θ₁, w₂, θ₂) = (1, 0, 0, 0): s = 12EI/h³, m₁ = 6EI/h², the first column of
+    /// [`element::stiffness`]. Checked in the tests against the band product for random
+    /// vectors, and for its rounding against exact rational arithmetic.
+    ///
+    /// Why: the matrix product sums terms 12EI/h³·w that cancel to a force of order
+    /// EI·w⁗·h, so its rounding error ε·(EI/h³)|w| grows like N³ and reaches the low
+    /// modes, which no implicit step filters (a noise floor for Newton's iteration on fine
+    /// meshes). The chord differences remove each element's rigid motion first: e carries
+    /// the rounding ε|θ| of a nodal slope, so the error is K δu for a perturbation δu of
+    /// the state of that size, whose effect on the low modes is ω₁²M δu, not ω_max²M δu.
+    pub fn bending_forces(
+        &self,
+        flexural_rigidity: f64,
+        u: &[f64],
+        v: &[f64],
+        ku: &mut [f64],
+        kv: &mut [f64],
+    ) -> (f64, f64) {
+        let energy_u = self.bending_forces_of(flexural_rigidity, u, ku);
+        let energy_v = if v.is_empty() {
+            0.0
+        } else {
+            self.bending_forces_of(flexural_rigidity, v, kv)
+        };
+        (energy_u, energy_v)
+    }
+
+    /// [`Self::bending_forces`] of one vector; returns ½xᵀKx = ½Σ(e₁m₁ + e₂m₂).
+    #[inline]
+    fn bending_forces_of(&self, flexural_rigidity: f64, x: &[f64], k: &mut [f64]) -> f64 {
+        let inv_h = 1.0 / self.h();
+        let c = 2.0 * flexural_rigidity * inv_h;
+        // Element e's right-node forces (−s, m₂), added to the next element's left ones.
+        let (mut w1, mut theta1) = (0.0, x[0]);
+        let (mut right_w, mut right_theta) = (0.0, 0.0);
+        let mut work = 0.0;
+        for e in 0..self.elements {
+            let (w2, theta2) = (x[2 * e + 1], x[2 * e + 2]);
+            let chord = (w2 - w1) * inv_h;
+            let (e1, e2) = (theta1 - chord, theta2 - chord);
+            let m1 = c * (2.0 * e1 + e2);
+            let m2 = c * (e1 + 2.0 * e2);
+            let shear = (m1 + m2) * inv_h;
+            work += e1 * m1 + e2 * m2;
+            if e > 0 {
+                k[2 * e - 1] = right_w + shear;
+            }
+            k[2 * e] = right_theta + m1;
+            (right_w, right_theta) = (-shear, m2);
+            (w1, theta1) = (w2, theta2);
+        }
+        k[2 * self.elements - 1] = right_w;
+        k[2 * self.elements] = right_theta;
+        0.5 * work
+    }
+
+    /// The bending strain energy ½uᵀK u = Σ (2EI/h)(e₁² + e₁e₂ + e₂²), J, in the strain form
+    /// of [`Self::bending_forces`] (non-negative by construction, and without the
+    /// ε·‖K‖·|u|² rounding of the quadratic form, which grows like N³). The root slope
+    /// `u[0]` is taken as `root_slope` (0 for the paper's relative coordinates, where `u[0]`
+    /// is the joint angle). Checked in the tests against the band quadratic form.
+    pub fn bending_energy(&self, flexural_rigidity: f64, u: &[f64], root_slope: f64) -> f64 {
+        let h = self.h();
+        let sum: f64 = (0..self.elements)
+            .map(|e| {
+                let (e1, e2) = chord_relative_slopes(u, e, h, root_slope);
+                e1 * e1 + e1 * e2 + e2 * e2
+            })
+            .sum();
+        2.0 * flexural_rigidity / h * sum
+    }
+
     /// Geometric stiffness K_G = ∫P N'N'ᵀ of an axial force P(x), N.
     pub fn geometric_stiffness_matrix(&self, axial_force: &Polynomial) -> SymBand {
         let h = self.h();
@@ -214,9 +298,109 @@ impl Mesh {
     }
 }
 
+/// Element e's end slopes measured from its chord, e₁ = θ₁ − Δ, e₂ = θ₂ − Δ with
+/// Δ = (w₂ − w₁)/h ([`Mesh::bending_forces`]); the root's slope is `theta0`.
+#[inline]
+fn chord_relative_slopes(x: &[f64], e: usize, h: f64, theta0: f64) -> (f64, f64) {
+    let (w1, theta1) = if e == 0 {
+        (0.0, theta0)
+    } else {
+        (x[2 * e - 1], x[2 * e])
+    };
+    let chord = (x[2 * e + 1] - w1) / h;
+    (theta1 - chord, x[2 * e + 2] - chord)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bending_forces_are_the_band_product() {
+        // Random vectors (a fixed LCG), both inputs at once and one alone, against K u.
+        let mesh = Mesh::new(0.725, 9);
+        let ei = 17.355;
+        let k = mesh.stiffness_matrix(ei);
+        let mut seed = 12345u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let n = mesh.dofs();
+        let u: Vec<f64> = (0..n).map(|_| rnd()).collect();
+        let v: Vec<f64> = (0..n).map(|_| rnd()).collect();
+        let (mut ku, mut kv, mut band) = (vec![9.0; n], vec![9.0; n], vec![0.0; n]);
+        let (eu, ev) = mesh.bending_forces(ei, &u, &v, &mut ku, &mut kv);
+        for (x, e) in [(&u, eu), (&v, ev)] {
+            let quad = 0.5 * k.bilinear(x, x);
+            assert!((e - quad).abs() <= 1e-13 * quad, "{e} vs {quad}");
+        }
+        for (x, kx) in [(&u, &ku), (&v, &kv)] {
+            k.mul_vec(x, &mut band);
+            let scale = band.iter().fold(0.0f64, |m, b| m.max(b.abs()));
+            for (a, b) in kx.iter().zip(&band) {
+                assert!((a - b).abs() <= 1e-13 * scale, "{a} vs {b}");
+            }
+        }
+        let mut alone = vec![0.0; n];
+        mesh.bending_forces(ei, &v, &[], &mut alone, &mut []);
+        assert_eq!(alone, kv);
+        // ½uᵀKu, with the root slope as given and as zero.
+        let quad = 0.5 * k.bilinear(&u, &u);
+        assert!((mesh.bending_energy(ei, &u, u[0]) - quad).abs() <= 1e-13 * quad);
+        let quad1 = 0.5 * k.bilinear_from(&u, &u, 1);
+        assert!((mesh.bending_energy(ei, &u, 0.0) - quad1).abs() <= 1e-13 * quad1);
+    }
+
+    /// The elastic forces exert no moment about the joint: K r = 0 for the rigid rotation,
+    /// so (K u)₀ + Σ_{i≥1} r_i (K u)_i = 0 for every u. Summed exactly (rationals, the exact
+    /// r_i = x_i) over the computed forces of a smooth field on 1000 elements, the strain
+    /// form leaves a residual of 3e-17 of the root moment (the rounding of the moment
+    /// itself); the band product leaves rounding of order ε·(EI/h³)|w|·l·√N, measured
+    /// 4e-6 of the root moment: the noise floor that stalled RADAU5's Newton iteration on
+    /// fine meshes.
+    #[test]
+    fn bending_forces_exert_no_moment_about_the_joint_on_a_fine_mesh() {
+        use num_rational::BigRational;
+        use num_traits::{ToPrimitive, Zero};
+        let (l, elements) = (0.725, 1000);
+        let mesh = Mesh::new(l, elements);
+        let ei = 17.355;
+        // A smooth deflection with its nodal rounding: w = 0.01 (x/l)² (3 − x/l)/2 + …
+        let p = Polynomial::new(vec![0.0, 0.0, 0.03 / (l * l), -0.01 / (l * l * l), 0.002]);
+        let u = mesh.interpolate(&p);
+        let n = mesh.dofs();
+        let exact_moment = |f: &[f64]| {
+            let mut sum = BigRational::from_float(f[0]).unwrap();
+            for j in 1..=elements {
+                let x = BigRational::new((j as i64).into(), (elements as i64).into())
+                    * BigRational::from_float(l).unwrap();
+                sum += x * BigRational::from_float(f[2 * j - 1]).unwrap();
+                sum += BigRational::from_float(f[2 * j]).unwrap();
+            }
+            if sum.is_zero() {
+                0.0
+            } else {
+                sum.to_f64().unwrap()
+            }
+        };
+        let mut strain = vec![0.0; n];
+        mesh.bending_forces(ei, &u, &[], &mut strain, &mut []);
+        let mut band = vec![0.0; n];
+        mesh.stiffness_matrix(ei).mul_vec(&u, &mut band);
+        let root = strain[0].abs();
+        let (r_strain, r_band) = (exact_moment(&strain).abs(), exact_moment(&band).abs());
+        assert!(
+            r_strain <= 1e-14 * root,
+            "strain form: {r_strain:e} of {root:e}"
+        );
+        assert!(
+            r_band >= 1e3 * r_strain.max(1e-16 * root),
+            "band product: {r_band:e}"
+        );
+    }
 
     #[test]
     fn assembled_mass_gives_exact_integrals_of_interpolated_fields() {

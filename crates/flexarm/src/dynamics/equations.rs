@@ -100,8 +100,8 @@ pub struct ArmEquations {
     geometric: Option<SymBand>,
     base: SymBand,
     factor: BandCholesky,
-    /// The same matrices by diagonals, for the products of the right-hand side.
-    stiffness_dia: DiaMatrix,
+    /// The mass matrices by diagonals, for the products of the right-hand side (K d is
+    /// taken in strain form, [`Mesh::bending_forces`]).
     link_mass_dia: DiaMatrix,
     geometric_dia: Option<DiaMatrix>,
     /// M₀⁻¹ (row-major) when the model is small enough for a dense product to beat
@@ -168,7 +168,6 @@ impl ArmEquations {
             inv
         });
         Ok(Self {
-            stiffness_dia: DiaMatrix::from_sym(&stiffness),
             link_mass_dia: DiaMatrix::from_sym(&link_mass),
             geometric_dia: geometric.as_ref().map(DiaMatrix::from_sym),
             dense_inverse,
@@ -280,13 +279,12 @@ impl ArmEquations {
         });
         let nonlinear = self.model != Model::Linear;
 
-        // Band products, each matrix read once: K d (and K ḋ), M_b d (and M_b ḋ).
-        if beta != 0.0 {
-            self.stiffness_dia
-                .mul_vec2(&w.d, &w.dd, &mut w.t1, &mut w.t2);
-        } else {
-            self.stiffness_dia.mul_vec(&w.d, &mut w.t1);
-        }
+        // K d (and K ḋ) in strain form (Mesh::bending_forces: no N³ rounding floor), then
+        // the band products M_b d (and M_b ḋ), each matrix read once.
+        let ddot: &[f64] = if beta != 0.0 { &w.dd } else { &[] };
+        let (_, strain_rate_energy) =
+            self.mesh
+                .bending_forces(self.flexural_rigidity, &w.d, ddot, &mut w.t1, &mut w.t2);
         match (nonlinear, alpha != 0.0) {
             (true, true) => self
                 .link_mass_dia
@@ -311,27 +309,39 @@ impl ArmEquations {
         };
 
         // Elastic generalized forces Q_e = −K d − C ḋ + q̇1² A d (entries 1..n), with
-        // C ḋ = α M_w ḋ + β K ḋ.
-        let mut damping_power = 0.0;
+        // C ḋ = α M_w ḋ + β K ḋ. The damping power ḋᵀCḋ takes its β part as 2β·½ḋᵀKḋ in
+        // strain form (a dot product ḋ·(K ḋ) would carry the N³ rounding of K ḋ).
+        //
+        // Hub generalized force Q₀ = τ − 2 q̇1 dᵀA ḋ, then F₀ = Q₀ − rᵀQ_e. K annihilates
+        // the rigid rotation (K r = 0, r₀ = 1), so the stiffness part of rᵀQ_e is exactly
+        // −Σ_{i≥1} r_i (K d)_i = (K d)₀, the root element's moment (and β (K ḋ)₀): taken so,
+        // not as a sum over the link whose terms cancel (its rounding grew like N³). The
+        // rest of rᵀQ_e (centrifugal and mass-proportional damping) is summed.
+        let mut damping_power = 2.0 * beta * strain_rate_energy;
         let w2 = q1dot * q1dot;
         if alpha != 0.0 {
             w.t3[tip] += self.tip_mass * w.dd[tip];
         }
-        for i in 1..n {
-            let mut damp = 0.0;
-            if alpha != 0.0 {
-                damp += alpha * w.t3[i];
-            }
-            if beta != 0.0 {
-                damp += beta * w.t2[i];
-            }
-            let centrifugal = if nonlinear { w2 * w.ad[i] } else { 0.0 };
-            w.f[i] = -w.t1[i] + centrifugal - damp;
-            damping_power += damp * w.dd[i];
-        }
-        // Hub generalized force Q₀ = τ − 2 q̇1 dᵀA ḋ, then F₀ = Q₀ − rᵀQ_e.
         let gyro = -2.0 * q1dot * w.ad.iter().zip(&w.dd).map(|(a, b)| a * b).sum::<f64>();
-        let r_dot_qe: f64 = (1..n).map(|i| self.rigid[i] * w.f[i]).sum();
+        let mut r_dot_qe = w.t1[0] + beta * w.t2[0];
+        for i in 1..n {
+            let mut rest = 0.0;
+            if alpha != 0.0 {
+                let a = alpha * w.t3[i];
+                damping_power += a * w.dd[i];
+                rest -= a;
+            }
+            if nonlinear {
+                rest += w2 * w.ad[i];
+            }
+            let stiff = if beta != 0.0 {
+                w.t1[i] + beta * w.t2[i]
+            } else {
+                w.t1[i]
+            };
+            w.f[i] = rest - stiff;
+            r_dot_qe += self.rigid[i] * rest;
+        }
         // With a prescribed q̈1, any e₀ component of F is absorbed by the unknown torque:
         // leave it out of the solve (it can be huge when dᵀA ḋ is) and add it to τ after.
         let f0 = gyro - r_dot_qe;
@@ -420,9 +430,10 @@ impl ArmEquations {
         0.5 * (self.base.bilinear(u, u) + delta * u[0] * u[0])
     }
 
-    /// Strain energy ½ dᵀK d, J (d = q without its entry 0).
+    /// Strain energy ½ dᵀK d, J (d = q without its entry 0), in strain form
+    /// ([`Mesh::bending_energy`]).
     pub fn strain_energy(&self, q: &[f64]) -> f64 {
-        0.5 * self.stiffness.bilinear_from(q, q, 1)
+        self.mesh.bending_energy(self.flexural_rigidity, q, 0.0)
     }
 
     /// Generalized momentum conjugate to q1, p1 = ∂T/∂q̇1, kg m²/s: the angular momentum

@@ -97,10 +97,12 @@ pub struct SimulationSettings {
     pub sample_rate: f64,
     /// Integrator. Default [`Integrator::Auto`].
     pub integrator: Integrator,
-    /// Relative tolerance of the explicit integrators (not used by `exact`). Default 1e-8.
+    /// Relative tolerance of the integrators (not used by `exact`). Default 1e-8.
     pub rtol: f64,
-    /// Absolute tolerance of the explicit integrators (units of the state: m, rad, m/s,
-    /// rad/s; not used by `exact`). Default 1e-10.
+    /// Absolute tolerance of the integrators (not used by `exact`): m for the nodal
+    /// deflections, rad for the joint angle, and per second for their rates; a nodal slope
+    /// gets atol/h (h the element length), so that atol bounds the deflection field on
+    /// every mesh (see `state_tolerances` in the driver). Default 1e-10.
     pub atol: f64,
     /// Kinetic-energy model. Default `linear`.
     pub model: Model,
