@@ -3,7 +3,8 @@
 //! `main` returns an exit code from `run() -> anyhow::Result`: 0 on success, 1 when a
 //! simulation stopped early (its partial output written) or some points of a sweep
 //! failed (their rows written), 2 on any other error (bad input, an output directory in
-//! use by another run included), printing the error chain on one line.
+//! use by another run included), printing the error chain on one line with each cause
+//! said once ([`chain`]).
 
 mod commands;
 mod format;
@@ -62,7 +63,7 @@ enum Command {
         /// Number of finite elements (overrides discretization.elements).
         #[arg(long)]
         elements: Option<usize>,
-        /// Integrator: auto (exact where the scenario allows, else dop853), exact, dopri5
+        /// Integrator: auto (exact where the scenario allows, else radau5), exact, radau5, dopri5
         /// or dop853 (overrides simulation.integrator).
         #[arg(long, value_name = "NAME", value_parser = commands::simulate::integrator_parser())]
         integrator: Option<flexarm::dynamics::Integrator>,
@@ -124,15 +125,56 @@ fn quiet_on_broken_pipe() {
     }));
 }
 
+/// The error and its causes on one line, `a: b: c`, each cause said once: a cause whose
+/// text the message already holds (a library error that quotes its source, or a context
+/// that repeats it) is not appended again, and neither is a line break.
+fn chain(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string().replace('\n', " ");
+        if text.is_empty() || line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
 fn main() -> ExitCode {
     quiet_on_broken_pipe();
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", chain(&e));
             let partial =
                 e.is::<commands::simulate::Incomplete>() || e.is::<commands::sweep::PartlyFailed>();
             ExitCode::from(if partial { 1 } else { 2 })
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::chain;
+
+    const LEAF: &str = "matrix is not positive definite (pivot NaN at row 0)";
+
+    #[test]
+    fn a_cause_quoted_by_its_parent_is_said_once() {
+        // Regression (issue 11): "…: matrix is not positive definite (pivot NaN at row
+        // 0): matrix is not positive definite (pivot NaN at row 0)", a library error
+        // whose message quoted its source.
+        let e = anyhow::anyhow!(LEAF)
+            .context(format!("finite-element mass matrix: {LEAF}"))
+            .context("x.toml: finite-element solution");
+        assert_eq!(
+            chain(&e),
+            format!("x.toml: finite-element solution: finite-element mass matrix: {LEAF}")
+        );
+        let plain = anyhow::anyhow!(LEAF).context("outer");
+        assert_eq!(chain(&plain), format!("outer: {LEAF}"));
     }
 }

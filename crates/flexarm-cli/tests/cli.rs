@@ -139,7 +139,10 @@ fn bad_input_is_a_one_line_error_naming_file_and_key() {
         ),
         (
             "restitution",
-            paper.replace("restitution = 0.0", "restitution = 1.5"),
+            paper.replace(
+                "type = \"capture\"",
+                "type = \"collision\"\nrestitution = 1.5",
+            ),
             "event.restitution",
         ),
         (

@@ -167,7 +167,9 @@ fn bad_input_is_a_one_line_error_with_exit_status_2() {
     let path = dir.join("fixed.toml");
     std::fs::write(
         &path,
-        paper_text().replace("mass = 0.5 ", "fixed = true # "),
+        paper_text()
+            .replace("mass = 0.5 ", "fixed = true # ")
+            .replace("velocity = [0.0, -0.76]", "velocity = [0.0, 0.0]"),
     )
     .unwrap();
     let p = path.to_str().unwrap();

@@ -51,6 +51,14 @@ fn ok(dir: &Path, args: &[&str]) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
+/// The paper scenario's `[friction]` section, which a prescribed hub refuses.
+const PAPER_FRICTION: &str = "[friction]
+coulomb_torque = 0.08     # N m   (assumed)
+static_torque = 0.10      # N m   (assumed breakaway torque)
+viscous = 0.005           # N m s/rad (assumed)
+stick_band = 1e-3         # rad/s (Karnopp's band, numerical)
+";
+
 /// The paper scenario with `edits` (each `from` must occur), written to `dir/name.toml`.
 fn scenario(dir: &Path, name: &str, edits: &[(&str, &str)]) -> String {
     let mut text = common::paper_text();
@@ -494,6 +502,8 @@ fn a_partly_failed_sweep_exits_1_saying_how_many_and_where() {
                 "[discretization]",
                 "[hub]\nmotion = \"spin_up\"\nspin_rate = 1e4\nspin_up_time = 0.01\n\n[discretization]",
             ),
+            // A prescribed hub takes no friction torque: the paper's [friction] goes.
+            (PAPER_FRICTION, ""),
         ],
     );
     let args = [

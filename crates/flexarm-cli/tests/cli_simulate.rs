@@ -43,6 +43,14 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// The paper scenario's `[friction]` section, which a prescribed hub refuses.
+const PAPER_FRICTION: &str = "[friction]
+coulomb_torque = 0.08     # N m   (assumed)
+static_torque = 0.10      # N m   (assumed breakaway torque)
+viscous = 0.005           # N m s/rad (assumed)
+stick_band = 1e-3         # rad/s (Karnopp's band, numerical)
+";
+
 /// The paper's scenario file with `[simulation]` keys replaced (each `from` must occur).
 fn scenario(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
     let mut text = std::fs::read_to_string(
@@ -283,6 +291,8 @@ fn a_run_cut_short_writes_what_it_computed_and_exits_1() {
                 "[discretization]",
                 "[hub]\nmotion = \"spin_up\"\nspin_rate = 1e4\nspin_up_time = 0.01\n\n[discretization]",
             ),
+            // A prescribed hub takes no friction torque: the paper's [friction] goes.
+            (PAPER_FRICTION, ""),
         ],
     );
     let out = flexarm_in(&dir, &["simulate", path.to_str().unwrap(), "--out", "cut"]);

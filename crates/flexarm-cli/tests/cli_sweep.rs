@@ -419,12 +419,12 @@ fn bad_input_exits_2_with_one_line() {
                 "--set",
                 "object.mass=0.5,1",
                 "--set",
-                "event.restitution=0:1.5:3",
+                "event.detachment.static_friction=0:1.5:3",
             ],
             &[
-                "point 2 (object.mass = 0.5, event.restitution = 1.5)",
-                "event.restitution",
-                "[0, 1]",
+                "point 2 (object.mass = 0.5, event.detachment.static_friction = 1.5)",
+                "event.detachment.static_friction",
+                "[0, 1)",
             ],
         ),
         (
@@ -468,7 +468,14 @@ fn bad_input_exits_2_with_one_line() {
     );
 
     // A valid point whose computation fails stops the sweep, naming the point.
-    let fixed = scenario(&dir, "fixed", &[("mass = 0.5 ", "fixed = true ")]);
+    let fixed = scenario(
+        &dir,
+        "fixed",
+        &[
+            ("mass = 0.5 ", "fixed = true "),
+            ("velocity = [0.0, -0.76]", "velocity = [0.0, 0.0]"),
+        ],
+    );
     let failed = dir.join("failed");
     fails(
         &sweep_args(

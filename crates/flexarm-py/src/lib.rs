@@ -98,6 +98,17 @@ fn outcome_dict<'py>(py: Python<'py>, o: &Outcome) -> PyResult<Bound<'py, PyDict
     )?;
     d.set_item(intern!(py, "object_velocity"), pair(o.object_velocity)?)?;
     d.set_item(intern!(py, "tip_rate"), o.tip_rate)?;
+    // Present only for a Coulomb collision, as in the JSON (serde skips `None`).
+    if let Some(i) = &o.impact {
+        let impact = PyDict::new(py);
+        impact.set_item(intern!(py, "compression_impulse"), i.compression_impulse)?;
+        impact.set_item(intern!(py, "energy_lost"), i.energy_lost)?;
+        impact.set_item(intern!(py, "normal_impulse"), i.normal_impulse)?;
+        impact.set_item(intern!(py, "regime"), i.regime.name())?;
+        impact.set_item(intern!(py, "restitution_law"), i.restitution_law.name())?;
+        impact.set_item(intern!(py, "tangential_impulse"), i.tangential_impulse)?;
+        d.set_item(intern!(py, "impact"), impact)?;
+    }
     Ok(d)
 }
 

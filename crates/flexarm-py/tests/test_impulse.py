@@ -101,7 +101,7 @@ def test_modes_refuses_a_fixed_environment():
     s = flexarm.Scenario.paper()
     with pytest.raises(ValueError, match="required unless|missing"):
         del s["object.mass"]  # alone: a movable object needs its mass
-    s["object"] = {"fixed": True, "velocity": [0.0, -0.76]}
+    s["object"] = {"fixed": True, "velocity": [0.0, 0.0]}
     with pytest.raises(ValueError, match="fixed environment"):
         flexarm.modes(s)
     assert flexarm.modes(s, without_object=True)["tip_mass"] == 0.55

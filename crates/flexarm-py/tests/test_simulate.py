@@ -94,6 +94,7 @@ def cut_short():
     s["simulation.duration"] = 1.0
     s["simulation.sample_rate"] = 10000.0
     s["simulation.model"] = "paper"
+    del s["friction"]  # a prescribed hub takes no friction torque: refused with it
     s["hub"] = {"motion": "spin_up", "spin_rate": 1e4, "spin_up_time": 0.01}
     return s
 

@@ -107,6 +107,9 @@ fn direct_solve(p: &ImpulseProblem) -> [f64; 6] {
             match tangential {
                 Tangential::Stick => a[5] = rel_row(t),
                 Tangential::Frictionless => a[5] = vec![0.0, 0.0, 0.0, 0.0, t[0], t[1]],
+                Tangential::Coulomb { .. } => {
+                    unreachable!("the reference covers the velocity-target laws")
+                }
             }
         }
         Contact::Free => {

@@ -29,6 +29,12 @@ pub fn run(path: Option<&Path>, elements: Option<usize>, as_json: bool) -> Resul
         scenario.source_name
     );
     print!("{}", side_by_side(&cont.outcome, &fe.outcome, n));
+    if let Some(t) = impact_table(&cont.outcome, &fe.outcome, n) {
+        println!(
+            "\nimpact process (Coulomb friction, impulses on the object in the rotating frame):"
+        );
+        print!("{t}");
+    }
     if !cont.deflection_rate.is_zero() {
         let c: Vec<String> = cont
             .deflection_rate
@@ -42,6 +48,67 @@ pub fn run(path: Option<&Path>, elements: Option<usize>, as_json: bool) -> Resul
         );
     }
     Ok(())
+}
+
+/// The Coulomb impact process of both solutions, when the event has one.
+fn impact_table(c: &Outcome, f: &Outcome, n: usize) -> Option<String> {
+    let (ci, fi) = (c.impact?, f.impact?);
+    let mut rows = vec![
+        vec![
+            "regime".into(),
+            "–".into(),
+            ci.regime.name().into(),
+            fi.regime.name().into(),
+            String::new(),
+        ],
+        vec![
+            "restitution law".into(),
+            "–".into(),
+            ci.restitution_law.name().into(),
+            fi.restitution_law.name().into(),
+            String::new(),
+        ],
+    ];
+    for (q, u, a, b) in [
+        (
+            "normal impulse Λ_n",
+            "N s",
+            ci.normal_impulse,
+            fi.normal_impulse,
+        ),
+        (
+            "tangential impulse Λ_t",
+            "N s",
+            ci.tangential_impulse,
+            fi.tangential_impulse,
+        ),
+        (
+            "compression impulse",
+            "N s",
+            ci.compression_impulse,
+            fi.compression_impulse,
+        ),
+        ("energy lost", "J", ci.energy_lost, fi.energy_lost),
+    ] {
+        rows.push(vec![
+            q.into(),
+            u.into(),
+            num(a, 10),
+            num(b, 10),
+            num(b - a, 3),
+        ]);
+    }
+    let fe_head = format!("finite element (N = {n})");
+    Some(table(
+        &[
+            "quantity",
+            "unit",
+            "continuous",
+            &fe_head,
+            "FE − continuous",
+        ],
+        &rows,
+    ))
 }
 
 fn side_by_side(c: &Outcome, f: &Outcome, n: usize) -> String {

@@ -66,7 +66,11 @@ def impulse(s: Scenario, elements: Optional[int] = None) -> Dict[str, Dict[str, 
     ``object_velocity`` [x0, y0] m/s, ``contact_impulse`` and ``joint_reaction_impulse``
     [x0, y0] N s, ``energy_before``/``energy_after`` J,
     ``angular_momentum_before``/``angular_momentum_after`` kg m²/s; the continuous
-    solution adds ``deflection_rate`` (coefficients of ẇ⁺(x)), the FE one ``elements``."""
+    solution adds ``deflection_rate`` (coefficients of ẇ⁺(x)), the FE one ``elements``.
+    A Coulomb collision (``tangential = "coulomb"``) adds ``impact``: ``regime``
+    ("slip", "stick" or "reversal"), ``restitution_law``, ``normal_impulse``,
+    ``tangential_impulse`` and ``compression_impulse`` N s (on the object, rotating
+    frame), ``energy_lost`` J."""
 
 def convergence(s: Scenario, elements: Sequence[int] = (5, 10, 15, 20)) -> Dict[str, Any]:
     """The FE solution per element count against the continuous one (``continuous``,

@@ -33,12 +33,20 @@
 //! printed and corrected), and the limit of the finite-element solution as elements grow
 //! (`tests/fe_convergence.rs`).
 //!
+//! Both pairs are evaluated in the mass-fraction form (M1)–(M3) of the
+//! [module docs](super) (section *Mass ratios and mobilities*), algebraically the same
+//! as the two formulas above but accurate for every m_ob ∈ [0, ∞], m_e ≥ 0 and J_r ≥ 0.
+//!
 //! Interior, Eq. (25): ẇ⁺(x) = ẇ⁻(x) + I_w(x)/ρA − x (q̇1⁺ − q̇1⁻): the velocity field
 //! jumps away from the tip too whenever q̇1 jumps (the paper's "non-trivial
 //! phenomenon"), and q̇6⁺ generally differs from ẇ⁺(l) — the tip's velocity is
 //! discontinuous, which is why the FE tip rate converges only at O(h).
 
-use super::{ImpulseError, ImpulseProblem, Outcome, contact_targets, with_detachment};
+use super::contact::{Lever, LeverOutcome, lever};
+use super::process::{CoulombInput, solve_coulomb};
+use super::{
+    Impact, ImpulseError, ImpulseProblem, Outcome, contact_targets, coulomb, with_detachment,
+};
 use crate::model::{ObjectInertia, Polynomial, to_inertial, to_rotating};
 
 /// The continuous solution: the reported outcome and the post-event velocity field.
@@ -90,6 +98,79 @@ impl Inertia<'_> {
     }
 }
 
+/// The continuous arm in a Coulomb collision: its tip mobility is diagonal,
+/// W_arm = diag(q6²/D, 1/m_e) (Eqs. 20 and 22 with the tip impulse −Λ).
+struct CoulombArm {
+    /// D = J_r + ρA∫w² + m_e q6², kg m².
+    d: f64,
+    /// q6, m.
+    q6: f64,
+    /// m_e, kg.
+    m_e: f64,
+    /// q̇1⁻, rad/s.
+    joint_rate: f64,
+    /// u⁻ = l q̇1⁻ + q̇6⁻, m/s.
+    tip_velocity: f64,
+    /// J, N m s.
+    joint_impulse: f64,
+    /// I_tip, N s.
+    tip_impulse: f64,
+}
+
+impl CoulombArm {
+    /// Applies the impressed impulses, runs the impact process from the velocities they
+    /// leave, and returns the tangential pair (q̇1⁺, v_t⁺, Λ_t), the normal pair
+    /// (u⁺, v_n⁺, Λ_n) and the impact report. `input`'s arm fields are filled here.
+    fn solve(
+        &self,
+        input: &CoulombInput,
+    ) -> Result<(LeverOutcome, LeverOutcome, Option<Impact>), ImpulseError> {
+        let (d, q6, m_e) = (self.d, self.q6, self.m_e);
+        if m_e <= 0.0 {
+            // 1/m_e = ∞: the tip takes no normal impulse, so no friction either, and the
+            // restitution laws (which compare impulses or their work) are undefined.
+            return Err(ImpulseError::Indeterminate(
+                "a Coulomb collision of the continuous arm needs a tip mass (m_e > 0): a massless tip takes no normal impulse".into(),
+            ));
+        }
+        // D ≥ m_e q6² > 0 unless q6 = 0, where the hub does not see the tip's impulse.
+        let joint_rate = if d > 0.0 {
+            self.joint_rate + self.joint_impulse / d
+        } else if self.joint_impulse == 0.0 {
+            self.joint_rate
+        } else {
+            return Err(ImpulseError::MasslessImpulse("hub"));
+        };
+        let u = self.tip_velocity + self.tip_impulse / m_e;
+        let w_tt = if q6 == 0.0 { 0.0 } else { q6 * q6 / d };
+        let c = solve_coulomb(&CoulombInput {
+            arm_mobility: [[w_tt, 0.0], [0.0, 1.0 / m_e]],
+            tip_velocity: [-q6 * joint_rate, u],
+            ..*input
+        })?;
+        let [lt, ln] = c.impulse;
+        // Eq. (20): D Δq̇1 = J + q6 Λ_t; Eq. (22): m_e Δu = I_tip − Λ_n.
+        let joint_rate_p = if q6 == 0.0 {
+            joint_rate
+        } else {
+            joint_rate + q6 * lt / d
+        };
+        Ok((
+            LeverOutcome {
+                coordinate: joint_rate_p,
+                object_velocity: c.object_velocity[0],
+                impulse: lt,
+            },
+            LeverOutcome {
+                coordinate: u - ln / m_e,
+                object_velocity: c.object_velocity[1],
+                impulse: ln,
+            },
+            Some(c.report(input.law)),
+        ))
+    }
+}
+
 /// Solves the event for the continuous beam in closed form (Eqs. 23–25, corrected).
 pub fn solve_continuous(problem: &ImpulseProblem) -> Result<ContinuousSolution, ImpulseError> {
     with_detachment(problem, solve_without_detachment, |s| {
@@ -118,66 +199,67 @@ fn solve_without_detachment(problem: &ImpulseProblem) -> Result<ContinuousSoluti
 
     let g_m = [v_m[0] + q6 * q1dot_m, v_m[1] - u_m];
     let targets = contact_targets(problem.event.contact, g_m);
-    let inertia_ob = problem.object.inertia;
+    let object = problem.object.inertia;
 
-    // Tangential pair (q̇1, v_t), Eq. (23).
-    let (q1dot_p, v_t_p, lambda_t) = match (targets[0], inertia_ob) {
-        (None, _) => {
-            let v_t = match inertia_ob {
-                ObjectInertia::Mass(m) => free_velocity(v_m[0], i_ob[0], m, "object")?,
-                ObjectInertia::Fixed => v_m[0],
+    let (tangential, normal, impact) = match coulomb(problem.event.contact) {
+        Some((friction, restitution, law)) => {
+            let arm = CoulombArm {
+                d,
+                q6,
+                m_e,
+                joint_rate: q1dot_m,
+                tip_velocity: u_m,
+                joint_impulse: j,
+                tip_impulse: i_tip,
             };
-            (q1dot_m + j / d, v_t, 0.0)
+            arm.solve(&CoulombInput {
+                arm_mobility: [[0.0; 2]; 2],
+                tip_velocity: [0.0; 2],
+                object_velocity: v_m,
+                object_impulse: i_ob,
+                object,
+                friction,
+                restitution,
+                law,
+            })?
         }
-        (Some(r_t), ObjectInertia::Mass(m)) => {
-            let q1dot =
-                (d * q1dot_m + j - q6 * (m * v_m[0] + i_ob[0]) + q6 * m * r_t) / (d + m * q6 * q6);
-            let v_t = r_t - q6 * q1dot;
-            (q1dot, v_t, m * (v_t - v_m[0]) - i_ob[0])
-        }
-        (Some(r_t), ObjectInertia::Fixed) => {
-            if q6 != 0.0 {
-                let q1dot = (r_t - v_m[0]) / q6;
-                (q1dot, v_m[0], (d * (q1dot - q1dot_m) - j) / q6)
-            } else if (v_m[0] - r_t).abs() <= 1e-12 * (1.0 + v_m[0].abs()) {
-                // The straight link's tip cannot move along t, nor can the wall: the
-                // tangential constraint holds by itself and carries no determinate impulse.
-                (q1dot_m + j / d, v_m[0], 0.0)
-            } else {
-                return Err(ImpulseError::Inconsistent(
-                    "a fixed object moving along the undeformed link cannot be held by its tip"
-                        .into(),
-                ));
-            }
+        None => {
+            // Tangential pair (q̇1, v_t), Eq. (23) in the mass-fraction form (M1)–(M3): the
+            // coordinate q̇1 of inertia D moves the tip along t at −q6 q̇1.
+            let tangential = lever(&Lever {
+                inertia: d,
+                lever: -q6,
+                coordinate: q1dot_m,
+                impulse: j,
+                object_velocity: v_m[0],
+                object_impulse: i_ob[0],
+                object,
+                target: targets[0],
+                body: "hub",
+                direction: "tangential",
+            })?;
+            // Normal pair (u, v_n), Eq. (24) corrected, in the same form: u of inertia m_e.
+            let normal = lever(&Lever {
+                inertia: m_e,
+                lever: 1.0,
+                coordinate: u_m,
+                impulse: i_tip,
+                object_velocity: v_m[1],
+                object_impulse: i_ob[1],
+                object,
+                target: targets[1],
+                body: "end effector",
+                direction: "normal",
+            })?;
+            (tangential, normal, None)
         }
     };
-
-    // Normal pair (u, v_n), Eq. (24).
-    let (u_p, v_n_p, lambda_n) = match (targets[1], inertia_ob) {
-        (None, _) => {
-            let u = free_velocity(u_m, i_tip, m_e, "end effector")?;
-            let v_n = match inertia_ob {
-                ObjectInertia::Mass(m) => free_velocity(v_m[1], i_ob[1], m, "object")?,
-                ObjectInertia::Fixed => v_m[1],
-            };
-            (u, v_n, 0.0)
-        }
-        (Some(r_n), ObjectInertia::Mass(m)) => {
-            if m_e + m <= 0.0 {
-                return Err(ImpulseError::Indeterminate(
-                    "with zero tip mass and zero object mass the contact velocity is undetermined"
-                        .into(),
-                ));
-            }
-            let u = (m_e * u_m + m * v_m[1] + i_tip + i_ob[1] - m * r_n) / (m_e + m);
-            let v_n = u + r_n;
-            (u, v_n, m * (v_n - v_m[1]) - i_ob[1])
-        }
-        (Some(r_n), ObjectInertia::Fixed) => {
-            let u = v_m[1] - r_n;
-            (u, v_m[1], i_tip - m_e * (u - u_m))
-        }
-    };
+    let (q1dot_p, v_t_p, lambda_t) = (
+        tangential.coordinate,
+        tangential.object_velocity,
+        tangential.impulse,
+    );
+    let (u_p, v_n_p, lambda_n) = (normal.coordinate, normal.object_velocity, normal.impulse);
 
     let dq1 = q1dot_p - q1dot_m;
     // Eq. (25): ẇ⁺ = ẇ⁻ + I_w/ρA − x Δq̇1.
@@ -208,23 +290,13 @@ fn solve_without_detachment(problem: &ImpulseProblem) -> Result<ContinuousSoluti
             v_m,
         ),
         angular_momentum_after: inertia.angular_momentum(q1dot_p, &wdot_p, u_p, v_p),
+        impact,
     };
     Ok(ContinuousSolution {
-        outcome,
+        outcome: outcome.finite()?,
         deflection_rate: wdot_p,
         tip_rate_before: tip_rate_m,
     })
-}
-
-/// v + I/m for a body that no constraint touches; a massless body may take no impulse.
-fn free_velocity(v: f64, impulse: f64, mass: f64, body: &'static str) -> Result<f64, ImpulseError> {
-    if mass > 0.0 {
-        Ok(v + impulse / mass)
-    } else if impulse == 0.0 {
-        Ok(v)
-    } else {
-        Err(ImpulseError::MasslessImpulse(body))
-    }
 }
 
 #[cfg(test)]

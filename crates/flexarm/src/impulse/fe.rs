@@ -29,10 +29,12 @@
 //!
 //! The tip velocity in (t, n) is G U with G = [−q6 e₀ᵀ; e_tipᵀ], the arm's tip
 //! mobility is W = G M⁻¹ Gᵀ (two banded solves), and the contact problem is solved
-//! by [`super::contact`].
+//! by [`super::contact`] — or, for Coulomb friction, as the impact process of
+//! [`super::process`] with this full (non-diagonal when q6 ≠ 0) W.
 
-use super::contact::{self, ContactInput};
-use super::{ImpulseError, ImpulseProblem, Outcome, contact_targets, with_detachment};
+use super::contact::{self, ContactInput, ContactOutput};
+use super::process::{CoulombInput, solve_coulomb};
+use super::{ImpulseError, ImpulseProblem, Outcome, contact_targets, coulomb, with_detachment};
 use crate::beam::{Mesh, SymBand};
 use crate::model::{ObjectInertia, Polynomial, to_inertial, to_rotating};
 
@@ -166,14 +168,41 @@ fn solve_without_detachment(
 
     let v_ob_m = to_rotating(q1, problem.object.velocity);
     let g_m = [v_ob_m[0] - tip_velocity_m[0], v_ob_m[1] - tip_velocity_m[1]];
-    let out = contact::solve(&ContactInput {
-        mobility,
-        tip_velocity,
-        object_velocity: v_ob_m,
-        object_impulse: to_rotating(q1, imp.object),
-        object: problem.object.inertia,
-        targets: contact_targets(problem.event.contact, g_m),
-    })?;
+    let object_impulse = to_rotating(q1, imp.object);
+    let (out, impact) = match coulomb(problem.event.contact) {
+        // Coulomb friction: the impact process with the full 2×2 mobility W.
+        Some((friction, restitution, law)) => {
+            let c = solve_coulomb(&CoulombInput {
+                arm_mobility: mobility,
+                tip_velocity,
+                object_velocity: v_ob_m,
+                object_impulse,
+                object: problem.object.inertia,
+                friction,
+                restitution,
+                law,
+            })?;
+            let impact = c.report(law);
+            (
+                ContactOutput {
+                    impulse: c.impulse,
+                    object_velocity: c.object_velocity,
+                },
+                Some(impact),
+            )
+        }
+        None => (
+            contact::solve(&ContactInput {
+                mobility,
+                tip_velocity,
+                object_velocity: v_ob_m,
+                object_impulse,
+                object: problem.object.inertia,
+                targets: contact_targets(problem.event.contact, g_m),
+            })?,
+            None,
+        ),
+    };
     let lambda = out.impulse;
 
     // U⁺ = U* − M⁻¹Gᵀ Λ = U* + q6 Λ_t y0 − Λ_n yt.
@@ -217,10 +246,11 @@ fn solve_without_detachment(
         energy_after: frozen.energy(&u_p) + object_energy(out.object_velocity),
         angular_momentum_before: frozen.angular_momentum(&u_m) + object_moment(v_ob_m),
         angular_momentum_after: frozen.angular_momentum(&u_p) + object_moment(out.object_velocity),
+        impact,
     };
     Ok(FeSolution {
         elements,
-        outcome,
+        outcome: outcome.finite()?,
         velocities: v_p,
         deflection: frozen.deflection,
     })

@@ -15,30 +15,32 @@
 //! | `arm.hub_inertia` | kg m² | > 0 | required |
 //! | `arm.tip_mass` | kg | ≥ 0 | required |
 //! | `object.mass` | kg | ≥ 0 | required unless `fixed` |
-//! | `object.fixed` | – | bool: an immovable environment | false |
-//! | `object.velocity` | m/s, inertial | finite [x0, y0] | required |
+//! | `object.fixed` | – | bool: an immovable environment (no `mass`) | false |
+//! | `object.velocity` | m/s, inertial | finite [x0, y0]; [0, 0] for a fixed object | required unless `fixed` ([0, 0]) |
 //! | `pre_impact.joint_angle` | rad | finite | 0 |
-//! | `pre_impact.joint_rate` | rad/s | finite | 0 |
+//! | `pre_impact.joint_rate` | rad/s | finite; 0 with a prescribed hub motion (it starts from rest) | 0 |
 //! | `pre_impact.deflection` | m/mᵏ | coefficients c_k of w(x) = Σ c_k xᵏ, c_0 = c_1 = 0; at most 100 | [] |
 //! | `pre_impact.deflection_rate` | m/s/mᵏ | same form, c_0 = c_1 = 0; at most 100 | [] |
 //! | `event.type` | – | "capture", "collision", "impulse" | "capture" |
-//! | `event.restitution` | – | [0, 1], collision only | 0 |
-//! | `event.tangential` | – | "frictionless", "stick", collision only | "frictionless" |
-//! | `event.impulses.joint` | N m s | finite | 0 |
+//! | `event.restitution` | – | [0, 1]; only with `type = "collision"` | 0 |
+//! | `event.tangential` | – | "frictionless", "stick", "coulomb"; only with `type = "collision"` | "frictionless" |
+//! | `event.friction_coefficient` | – | μ in [0, 10⁶]; only with `tangential = "coulomb"`, where it is required | required for coulomb |
+//! | `event.restitution_law` | – | "newton", "poisson", "energetic" (the sense of `restitution`, see [`crate::impulse::process`]); only with `tangential = "coulomb"` | "energetic" |
+//! | `event.impulses.joint` | N m s | finite; 0 with a prescribed hub motion (the held hub absorbs it) | 0 |
 //! | `event.impulses.tip` | N s | finite | 0 |
-//! | `event.impulses.object` | N s, inertial | finite [x0, y0] | [0, 0] |
+//! | `event.impulses.object` | N s, inertial | finite [x0, y0]; [0, 0] on a fixed object | [0, 0] |
 //! | `event.impulses.distributed` | N s/m/mᵏ | coefficients of I_w(x); at most 100 | [] |
 //! | `event.detachment.impulse` | N s | ≥ 0, along the object's approach | none |
-//! | `event.detachment.static_friction` | – | [0, 1) (impulsive Coulomb law, see [`Detachment`]) | none |
+//! | `event.detachment.static_friction` | – | [0, 1) (impulsive Coulomb law, see [`Detachment`]); `type = "capture"` only | none |
 //! | `discretization.elements` | – | integer in [1, 10⁷] | 10 |
 //! | `simulation.duration` | s | > 0 | 10 |
 //! | `simulation.sample_rate` | 1/s | > 0 (≤ 10⁷ samples in all) | 500 |
 //! | `simulation.integrator` | – | "auto", "exact", "dopri5", "dop853", "radau5"; "exact" needs `model = "linear"` and a free hub ([`FiniteMotion::exact_unsupported`]) | "auto": exact where the scenario allows it, else RADAU5 |
-//! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6]; the integrators' error control (RADAU5 works with Hairer's rtol' = 0.1 rtol^(2/3)), ignored by exact | 1e-8, 1e-10 |
+//! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6]; the integrators' error control (RADAU5 works with Hairer's rtol' = 0.1 rtol^(2/3)); refused with `integrator = "exact"`, unused when `auto` resolves to exact | 1e-8, 1e-10 |
 //! | `simulation.model` | – | "linear", "paper", "stiffened" | "linear" |
 //! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "projected" (the finite motion converges at order ≈ 4 in N; "continuous", the paper's choice, at order 1) |
-//! | `simulation.max_step` | s | > 0 | the whole span |
-//! | `simulation.modes` | – | integer ≥ 1; flexible modes kept by the exact propagator per joint mode (modal truncation; all of them when at least the mesh's count) | all up to 20 elements, the lowest 40 beyond |
+//! | `simulation.max_step` | s | > 0; refused with `integrator = "exact"` | the whole span |
+//! | `simulation.modes` | – | integer in [1, 2·10⁷]; flexible modes kept by the exact propagator per joint mode (modal truncation; all of them when at least the mesh's count); refused when the scenario does not run the exact propagator | all up to 20 elements, the lowest 40 beyond |
 //! | `friction.coulomb_torque` | N m | ≥ 0 | required in `[friction]` |
 //! | `friction.static_torque` | N m | ≥ coulomb_torque | coulomb_torque |
 //! | `friction.viscous` | N m s/rad | ≥ 0 | 0 |
@@ -50,20 +52,36 @@
 //! | `hub.spin_up_time` | s | > 0 (spin_up) | required for spin_up |
 //! | `control.torque` | N m | finite | 0 |
 //! | `control.stiffness`, `control.damping` | N m/rad, N m s/rad | ≥ 0 | 0 |
-//! | `control.set_angle` | rad | finite | 0 |
+//! | `control.set_angle` | rad | finite; needs `control.stiffness` > 0 | 0 |
 //!
 //! A section that is absent switches its effect off (no friction, no damping, no motor).
+//! `[friction]` and `[control]` are refused with `hub.motion = "spin_up"`: the
+//! prescribed hub takes no torque from them.
+//!
+//! A key that the rest of the file makes ineffective is refused by name rather than
+//! ignored (the conditions in the table's range column). And values valid one by one
+//! can still make the model's derived quantities — EI, ρA l, the stiffness and mass
+//! scales of the link and of one element, energies and momenta — leave the range
+//! [1e-150, 1e150] in which the solvers can square them: such a file is refused
+//! naming the keys involved, the most extreme first (the list is in the source of
+//! `scenario::magnitudes`). Numbers in messages are printed as the shortest form
+//! that reads back (`1e300`), and TOML syntax errors (duplicate keys, integers
+//! beyond 64 bits) name the key on the offending line as well as the line.
 
+mod magnitudes;
 pub mod overrides;
 mod reader;
 
 use crate::dynamics::{
-    Control, Damping, FiniteMotion, HubMotion, InitialState, Integrator, Model, SimulationSettings,
+    Control, Damping, FiniteMotion, HubMotion, InitialState, Integrator, Model, Propagation,
+    SimulationSettings,
 };
 use crate::friction::{DEFAULT_STICK_BAND, Friction};
-use crate::impulse::{Contact, Detachment, Event, ImpressedImpulses, ImpulseProblem, Tangential};
+use crate::impulse::{
+    Contact, Detachment, Event, ImpressedImpulses, ImpulseProblem, RestitutionLaw, Tangential,
+};
 use crate::model::{Arm, ArmState, Object, ObjectInertia, Polynomial};
-use reader::{Range, Section};
+use reader::{Range, Section, shown};
 use std::fmt;
 use std::path::Path;
 
@@ -135,19 +153,20 @@ impl Scenario {
     /// Parses and validates scenario text; `source_name` names it in errors.
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, ScenarioError> {
         let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            let msg = e.message().replace('\n', " ");
-            let at = e
-                .span()
-                .map(|s| {
-                    let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
-                    format!(" (line {line})")
-                })
-                .unwrap_or_default();
-            ScenarioError::new(
-                source_name,
-                String::new(),
-                format!("invalid TOML{at}: {msg}"),
-            )
+            let mut msg = e.message().replace('\n', " ");
+            if msg.contains("as i128") {
+                // toml's "invalid type: integer `…` as i128, expected any valid TOML value".
+                msg = "integer out of range (TOML integers are 64-bit: at most 2^63 − 1 ≈ 9.2e18 in magnitude)".into();
+            }
+            let (at, key) = match e.span() {
+                Some(s) => {
+                    let start = s.start.min(text.len());
+                    let line = text[..start].matches('\n').count() + 1;
+                    (format!(" (line {line})"), key_at(text, start).unwrap_or_default())
+                }
+                None => (String::new(), String::new()),
+            };
+            ScenarioError::new(source_name, key, format!("invalid TOML{at}: {msg}"))
         })?;
         Self::from_table(&table, source_name)
     }
@@ -228,15 +247,16 @@ impl Scenario {
         };
         // Only `integrator = "exact"` on a scenario the exact propagator cannot serve
         // fails to resolve ("auto" falls back to DOP853).
-        if let Err(reason) = motion.propagation() {
-            return Err(ScenarioError::new(
+        let propagation = motion.propagation().map_err(|reason| {
+            ScenarioError::new(
                 source_name,
                 "simulation.integrator".into(),
                 format!("= \"exact\": {reason}"),
-            ));
-        }
+            )
+        })?;
+        no_silent_keys(&root, &object, &event, &state, &motion, propagation)?;
 
-        Ok(Self {
+        let scenario = Self {
             source_name: source_name.to_string(),
             problem: ImpulseProblem {
                 arm,
@@ -246,8 +266,119 @@ impl Scenario {
             },
             elements,
             motion,
-        })
+        };
+        magnitudes::check(&scenario)?;
+        Ok(scenario)
     }
+}
+
+/// Refuses keys that the rest of the scenario makes ineffective (each would be read
+/// and then silently ignored), naming the key and what disables it. The keys read
+/// within one section do this there (`event.restitution` with a capture,
+/// `hub.spin_rate` with a free hub, `control.set_angle` without a stiffness).
+fn no_silent_keys(
+    root: &Section,
+    object: &Object,
+    event: &Event,
+    state: &ArmState,
+    motion: &FiniteMotion,
+    propagation: Propagation,
+) -> Result<(), ScenarioError> {
+    if object.inertia == ObjectInertia::Fixed && event.impulses.object != [0.0, 0.0] {
+        return Err(root.error(
+            "event.impulses.object",
+            "acts on a fixed object (object.fixed = true), which no impulse moves: remove it",
+        ));
+    }
+    if motion.hub != HubMotion::Free {
+        let driven = "with hub.motion = \"spin_up\" the hub follows its prescribed motion";
+        for section in ["friction", "control"] {
+            if root.get(section).is_some() {
+                return Err(root.error(
+                    section,
+                    format!("{driven}, so no {section} torque acts on it: remove [{section}]"),
+                ));
+            }
+        }
+        if state.joint_rate != 0.0 {
+            return Err(root.error(
+                "pre_impact.joint_rate",
+                format!("{driven}, starting from rest: the joint rate must be 0"),
+            ));
+        }
+        if event.impulses.joint != 0.0 {
+            return Err(root.error(
+                "event.impulses.joint",
+                format!("{driven} and is held during the event, which absorbs a joint impulse: remove it"),
+            ));
+        }
+    }
+    if let Some(sim) = root.section("simulation")? {
+        let exact = propagation == Propagation::Exact;
+        if motion.settings.integrator == Integrator::Exact {
+            for key in ["rtol", "atol", "max_step"] {
+                if sim.has(key) {
+                    return Err(sim.error(
+                        key,
+                        "is not used by integrator = \"exact\" (a closed-form propagation): remove it or choose an integrator that steps",
+                    ));
+                }
+            }
+        }
+        if sim.has("modes") && !exact {
+            return Err(sim.error(
+                "modes",
+                format!(
+                    "applies only to the exact propagator, and this scenario runs {}: remove it",
+                    propagation.name()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The dotted key of the line holding byte `offset` of a TOML text, for the errors of
+/// the TOML parser (a duplicate key, an integer out of range), which give only a span:
+/// the table header in effect joined with the key before `=`, or the header itself on
+/// a header line. `None` when the line holds neither (a parse error inside a value).
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    // A key segment as TOML writes it: bare, or quoted without control characters.
+    let segment = |k: &str| {
+        let bare = !k.is_empty()
+            && k.bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
+        let quoted = k.len() >= 2
+            && ((k.starts_with('"') && k.ends_with('"'))
+                || (k.starts_with('\'') && k.ends_with('\'')))
+            && !k.chars().any(char::is_control);
+        bare || quoted
+    };
+    let dotted = |key: &str| -> Option<String> {
+        let parts: Vec<&str> = key.split('.').map(str::trim).collect();
+        parts.iter().all(|p| segment(p)).then(|| parts.join("."))
+    };
+    let header_of = |line: &str| -> Option<String> {
+        let t = line.trim();
+        let inner = t.strip_prefix("[[").and_then(|r| r.split("]]").next());
+        dotted(inner.or_else(|| t.strip_prefix('[').and_then(|r| r.split(']').next()))?)
+    };
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[line_start..].lines().next().unwrap_or("");
+    if let Some(header) = header_of(line) {
+        return Some(header);
+    }
+    let table = text[..line_start]
+        .lines()
+        .rev()
+        .find_map(header_of)
+        .unwrap_or_default();
+    let key = dotted(line.split_once('=')?.0)?;
+    Some(if table.is_empty() {
+        key
+    } else {
+        format!("{table}.{key}")
+    })
 }
 
 fn read_arm(s: &Section) -> Result<Arm, ScenarioError> {
@@ -274,16 +405,30 @@ fn read_arm(s: &Section) -> Result<Arm, ScenarioError> {
 fn read_object(s: &Section) -> Result<Object, ScenarioError> {
     s.finish(&["mass", "velocity", "fixed"])?;
     let fixed = s.bool_or("fixed", false)?;
-    let inertia = if fixed {
+    if fixed {
         if s.has("mass") {
             return Err(s.error("mass", "a fixed object has no mass: remove mass or fixed"));
         }
-        ObjectInertia::Fixed
-    } else {
-        ObjectInertia::Mass(s.number_required("mass", Range::NonNegative, "kg")?)
-    };
+        // An immovable environment: a velocity would be a body of infinite mass moving
+        // at it, whose kinetic energy no balance can count.
+        let velocity = s.pair_or("velocity", [0.0, 0.0], "m/s")?;
+        if velocity != [0.0, 0.0] {
+            return Err(s.error(
+                "velocity",
+                format!(
+                    "= [{}, {}] with object.fixed = true: a fixed object is immovable; give velocity = [0, 0] (or none), or a mass",
+                    shown(velocity[0]),
+                    shown(velocity[1])
+                ),
+            ));
+        }
+        return Ok(Object {
+            inertia: ObjectInertia::Fixed,
+            velocity,
+        });
+    }
     Ok(Object {
-        inertia,
+        inertia: ObjectInertia::Mass(s.number_required("mass", Range::NonNegative, "kg")?),
         velocity: s.pair_required("velocity", "m/s")?,
     })
 }
@@ -308,32 +453,89 @@ fn read_state(s: &Section) -> Result<ArmState, ScenarioError> {
     })
 }
 
+/// `event.tangential` values.
+const TANGENTIAL_LAWS: &[&str] = &["frictionless", "stick", "coulomb"];
+/// `event.restitution_law` values.
+const RESTITUTION_LAWS: &[&str] = &["newton", "poisson", "energetic"];
+/// Largest `event.friction_coefficient`: far beyond any measured μ (≲ 10), and small
+/// enough that μ times any mobility the magnitude checks admit stays finite.
+const MAX_FRICTION: f64 = 1e6;
+
 fn read_event(s: &Section) -> Result<Event, ScenarioError> {
     s.finish(&[
         "type",
         "restitution",
         "tangential",
+        "friction_coefficient",
+        "restitution_law",
         "impulses",
         "detachment",
     ])?;
     let kind = s.choice_or("type", "capture", &["capture", "collision", "impulse"])?;
+    // Range-checked first wherever they appear (a wrong value is named as such), then
+    // refused where they have no effect.
+    let restitution = s.number_or("restitution", 0.0, Range::Closed(0.0, 1.0), "-")?;
+    let tangential = s.choice_or("tangential", "frictionless", TANGENTIAL_LAWS)?;
+    let friction = s.number_optional(
+        "friction_coefficient",
+        Range::Closed(0.0, MAX_FRICTION),
+        "-",
+    )?;
+    let law = match s.choice_or("restitution_law", "energetic", RESTITUTION_LAWS)? {
+        "newton" => RestitutionLaw::Newton,
+        "poisson" => RestitutionLaw::Poisson,
+        _ => RestitutionLaw::Energetic,
+    };
     let contact = if kind == "collision" {
+        if tangential != "coulomb" {
+            for key in ["friction_coefficient", "restitution_law"] {
+                if s.has(key) {
+                    return Err(s.error(
+                        key,
+                        format!(
+                            "applies only to tangential = \"coulomb\" (here \"{tangential}\", {}): remove it or set tangential = \"coulomb\"",
+                            if tangential == "stick" {
+                                "whose law is Newton's with g_t⁺ = 0; a sticking contact under another law is coulomb with μ above the sticking threshold"
+                            } else {
+                                "where all three restitution laws coincide"
+                            }
+                        ),
+                    ));
+                }
+            }
+        }
         Contact::Collision {
-            restitution: s.number_or("restitution", 0.0, Range::Closed(0.0, 1.0), "-")?,
-            tangential: match s.choice_or(
-                "tangential",
-                "frictionless",
-                &["frictionless", "stick"],
-            )? {
+            restitution,
+            tangential: match tangential {
                 "stick" => Tangential::Stick,
+                "coulomb" => Tangential::Coulomb {
+                    friction_coefficient: friction.ok_or_else(|| {
+                        s.error(
+                            "friction_coefficient",
+                            "missing: tangential = \"coulomb\" needs the friction coefficient μ (−), in [0, 1e6]",
+                        )
+                    })?,
+                    law,
+                },
                 _ => Tangential::Frictionless,
             },
         }
     } else {
-        // The keys are collision-only; the paper's file lists them for a capture too,
-        // so they are range-checked and otherwise ignored.
-        s.number_or("restitution", 0.0, Range::Closed(0.0, 1.0), "-")?;
-        s.choice_or("tangential", "frictionless", &["frictionless", "stick"])?;
+        for key in [
+            "restitution",
+            "tangential",
+            "friction_coefficient",
+            "restitution_law",
+        ] {
+            if s.has(key) {
+                return Err(s.error(
+                    key,
+                    format!(
+                        "applies only to type = \"collision\" (here type = \"{kind}\"): remove it"
+                    ),
+                ));
+            }
+        }
         if kind == "capture" {
             Contact::Capture
         } else {
@@ -356,7 +558,7 @@ fn read_event(s: &Section) -> Result<Event, ScenarioError> {
         Some(d) => {
             d.finish(&["impulse", "static_friction"])?;
             let impulse = d.number_optional("impulse", Range::NonNegative, "N s")?;
-            let friction = d.number_optional("static_friction", Range::Closed(0.0, 0.999), "-")?;
+            let friction = d.number_optional("static_friction", Range::HalfOpen(0.0, 1.0), "-")?;
             match (impulse, friction) {
                 (Some(_), Some(_)) => {
                     return Err(d.error(
@@ -408,7 +610,10 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
     if duration * sample_rate > 1e7 {
         return Err(s.error(
             "sample_rate",
-            format!("= {sample_rate}: duration × sample_rate must be ≤ 1e7 samples"),
+            format!(
+                "= {}: duration × sample_rate must be ≤ 1e7 samples",
+                shown(sample_rate)
+            ),
         ));
     }
     Ok(SimulationSettings {
@@ -456,7 +661,11 @@ fn read_friction(s: &Section) -> Result<Friction, ScenarioError> {
     if stat < coulomb {
         return Err(s.error(
             "static_torque",
-            format!("= {stat}: must be ≥ coulomb_torque = {coulomb} (N m)"),
+            format!(
+                "= {}: must be ≥ coulomb_torque = {} (N m)",
+                shown(stat),
+                shown(coulomb)
+            ),
         ));
     }
     Ok(Friction {
@@ -500,12 +709,20 @@ fn read_hub(s: &Section) -> Result<HubMotion, ScenarioError> {
 
 fn read_control(s: &Section) -> Result<Control, ScenarioError> {
     s.finish(&["torque", "stiffness", "damping", "set_angle"])?;
-    Ok(Control {
+    let control = Control {
         torque: s.number_or("torque", 0.0, Range::Finite, "N m")?,
         stiffness: s.number_or("stiffness", 0.0, Range::NonNegative, "N m/rad")?,
         damping: s.number_or("damping", 0.0, Range::NonNegative, "N m s/rad")?,
         set_angle: s.number_or("set_angle", 0.0, Range::Finite, "rad")?,
-    })
+    };
+    // The set angle enters only through the stiffness: k (θ_set − q1).
+    if s.has("set_angle") && control.stiffness == 0.0 {
+        return Err(s.error(
+            "set_angle",
+            "has no effect without control.stiffness > 0 (the torque is k (set_angle − q1)): give a stiffness or remove it",
+        ));
+    }
+    Ok(control)
 }
 
 #[cfg(test)]
@@ -538,8 +755,12 @@ mod tests {
         );
         let e = error_of(&with(("length = 0.725", "lenght = 0.725")));
         assert_eq!(e.key, "arm.lenght");
-        let e = error_of(&with(("restitution = 0.0", "restitution = 1.5")));
+        let e = error_of(&with((
+            "type = \"capture\"",
+            "type = \"collision\"\nrestitution = 1.5",
+        )));
         assert!(e.key == "event.restitution", "{e}");
+        assert!(e.message.ends_with("must be in [0, 1] (-)"), "{e}");
         let e = error_of(&with(("\nmass = 0.5 ", "\nmass = nan ")));
         assert!(e.message.contains("finite"), "{e}");
         let e = error_of(&with(("elements = 10", "elements = 0")));
@@ -550,13 +771,21 @@ mod tests {
 
     #[test]
     fn exact_integration_is_refused_where_it_cannot_serve() {
+        // (Without the paper's friction and control, which a spin-up refuses, and its
+        // tolerances, which exact refuses.)
         let text = |integrator: &str, model: &str, hub: &str| {
-            with((
+            let base = with((
                 "integrator = \"auto\"",
                 &format!("integrator = \"{integrator}\""),
             ))
             .replace("model = \"linear\"", &format!("model = \"{model}\""))
-                + hub
+            .replace("rtol = 1e-8\natol = 1e-10\n", "");
+            let base = if hub.is_empty() {
+                base
+            } else {
+                base[..base.find("[friction]").unwrap()].to_string()
+            };
+            base + hub
         };
         let spin_up = "\n[hub]\nmotion = \"spin_up\"\nspin_rate = 1.0\nspin_up_time = 2.0\n";
         for (model, hub, needle) in [
@@ -591,5 +820,249 @@ mod tests {
         // Without the key: auto.
         let s = Scenario::from_toml_str(&with(("integrator = \"auto\"", "")), "x.toml").unwrap();
         assert_eq!(s.motion.settings.integrator, Integrator::Auto);
+    }
+
+    #[test]
+    fn keys_the_rest_of_the_file_disables_are_refused() {
+        // Regression (issue 11): `restitution` with a capture was range-checked and then
+        // ignored. Each case: the edit, the key named, a phrase of the reason.
+        let spin_up = "[hub]\nmotion = \"spin_up\"\nspin_rate = 1.0\nspin_up_time = 2.0\n";
+        let cases: Vec<(String, &str, &str)> = vec![
+            (
+                with((
+                    "type = \"capture\"",
+                    "type = \"capture\"\nrestitution = 0.0",
+                )),
+                "event.restitution",
+                "applies only to type = \"collision\"",
+            ),
+            (
+                with((
+                    "type = \"capture\"",
+                    "type = \"impulse\"\ntangential = \"stick\"",
+                )),
+                "event.tangential",
+                "(here type = \"impulse\")",
+            ),
+            (
+                with(("mass = 0.5 ", "fixed = true #"))
+                    .replace("velocity = [0.0, -0.76]", "velocity = [0.0, 0.0]")
+                    .replace("object = [0.0, 0.0]", "object = [0.0, 0.1]"),
+                "event.impulses.object",
+                "fixed object",
+            ),
+            (
+                PAPER_SCENARIO.to_string() + "\n[control]\nset_angle = 0.3\n",
+                "control.set_angle",
+                "without control.stiffness",
+            ),
+            (
+                PAPER_SCENARIO.to_string() + spin_up,
+                "friction",
+                "no friction torque",
+            ),
+            (
+                PAPER_SCENARIO[..PAPER_SCENARIO.find("[friction]").unwrap()].to_string()
+                    + "[control]\ntorque = 1.0\n"
+                    + spin_up,
+                "control",
+                "no control torque",
+            ),
+            (
+                PAPER_SCENARIO[..PAPER_SCENARIO.find("[friction]").unwrap()]
+                    .replace("joint_rate = 0.0", "joint_rate = 0.5")
+                    + spin_up,
+                "pre_impact.joint_rate",
+                "starting from rest",
+            ),
+            (
+                PAPER_SCENARIO[..PAPER_SCENARIO.find("[friction]").unwrap()]
+                    .replace("joint = 0.0", "joint = 0.01")
+                    + spin_up,
+                "event.impulses.joint",
+                "held during the event",
+            ),
+            (
+                with(("integrator = \"auto\"", "integrator = \"exact\"")),
+                "simulation.rtol",
+                "not used by integrator = \"exact\"",
+            ),
+            (
+                with((
+                    "integrator = \"auto\"",
+                    "integrator = \"exact\"\nmax_step = 0.1",
+                ))
+                .replace("rtol = 1e-8\natol = 1e-10\n", ""),
+                "simulation.max_step",
+                "not used",
+            ),
+            (
+                with((
+                    "integrator = \"auto\"",
+                    "integrator = \"dop853\"\nmodes = 5",
+                )),
+                "simulation.modes",
+                "this scenario runs dop853",
+            ),
+            (
+                with(("model = \"linear\"", "model = \"paper\"\nmodes = 5")),
+                "simulation.modes",
+                "this scenario runs radau5",
+            ),
+        ];
+        for (text, key, says) in cases {
+            let e = error_of(&text);
+            assert_eq!(e.key, key, "{e}");
+            assert!(e.message.contains(says), "{e}");
+        }
+        // Where they apply, the same keys are accepted.
+        let ok = [
+            with((
+                "type = \"capture\"",
+                "type = \"collision\"\nrestitution = 0.3",
+            )),
+            PAPER_SCENARIO.to_string() + "\n[control]\nstiffness = 1.0\nset_angle = 0.3\n",
+            with(("integrator = \"auto\"", "integrator = \"auto\"\nmodes = 5")),
+        ];
+        for text in ok {
+            Scenario::from_toml_str(&text, "x.toml").unwrap();
+        }
+    }
+
+    #[test]
+    fn a_fixed_object_is_immovable() {
+        // Regression (issue 11): `fixed = true` with a velocity was accepted, and the
+        // event's energy balance then gained the kinetic energy of an infinite mass.
+        let fixed = with(("mass = 0.5 ", "fixed = true #"));
+        let e = error_of(&fixed);
+        assert_eq!(e.key, "object.velocity");
+        assert!(
+            e.message.contains("= [0, -0.76] with object.fixed = true"),
+            "{e}"
+        );
+        let s = Scenario::from_toml_str(
+            &fixed.replace("velocity = [0.0, -0.76]", "velocity = [0.0, 0.0]"),
+            "x.toml",
+        )
+        .unwrap();
+        assert_eq!(s.problem.object.inertia, ObjectInertia::Fixed);
+        let s = Scenario::from_toml_str(&fixed.replace("velocity = [0.0, -0.76]", ""), "x.toml")
+            .unwrap();
+        assert!(s.problem.object.velocity.iter().all(|v| *v == 0.0));
+    }
+
+    #[test]
+    fn documented_ranges_are_the_enforced_ones() {
+        // Regression (issue 11): static_friction was documented [0, 1) but enforced
+        // [0, 0.999]. The key table's bounds, at and just beyond each.
+        let detach = |mu: &str| {
+            with((
+                "[discretization]",
+                &format!("[event.detachment]\nstatic_friction = {mu}\n\n[discretization]"),
+            ))
+        };
+        for ok in ["0", "0.9995", "0.9999999999999999"] {
+            Scenario::from_toml_str(&detach(ok), "x.toml").unwrap();
+        }
+        let e = error_of(&detach("1.0"));
+        assert_eq!(e.key, "event.detachment.static_friction");
+        assert!(e.message.contains("must be in [0, 1)"), "{e}");
+        let e = error_of(&with(("elements = 10", "elements = 10000001")));
+        assert!(
+            e.message
+                .contains("= 10000001: must be an integer in [1, 1e7]"),
+            "{e}"
+        );
+        let e = error_of(&with(("integrator = \"auto\"", "modes = 20000001")));
+        assert!(e.message.contains("[1, 2e7]"), "{e}");
+    }
+
+    #[test]
+    fn toml_errors_name_the_key_as_well_as_the_line() {
+        // Regression (issue 11): duplicate keys and integers beyond 64 bits gave only
+        // "invalid TOML (line 16): duplicate key".
+        let e = error_of(&with(("\nmass = 0.5 ", "\nmass = 0.5\nmass = 0.6 ")));
+        assert_eq!(e.key, "object.mass", "{e}");
+        assert!(e.message.contains("duplicate key"), "{e}");
+        let e = error_of(&with(("elements = 10", "elements = 99999999999999999999")));
+        assert_eq!(e.key, "discretization.elements", "{e}");
+        assert!(e.message.contains("integer out of range"), "{e}");
+        let e = error_of(&(PAPER_SCENARIO.to_string() + "\n[arm]\nlength = 1.0\n"));
+        assert_eq!(e.key, "arm", "{e}");
+        let e = error_of("[arm]\n  \"odd key\" . x = 1\n\"odd key\".x = 2\n");
+        assert_eq!(e.key, "arm.\"odd key\".x", "{e}");
+    }
+
+    #[test]
+    fn derived_quantities_beyond_double_precision_are_refused_by_name() {
+        // Regression (issue 11): "matrix is not positive definite (pivot NaN at row 0)"
+        // for length = 1e300 and 1e-300, "simulation: integrator" for velocity = 1e200.
+        let cases = [
+            (
+                ("length = 0.725", "length = 1e300"),
+                "arm.length",
+                "= 1e300",
+            ),
+            (
+                ("length = 0.725", "length = 1e-300"),
+                "arm.length",
+                "is below 1e-150",
+            ),
+            (
+                ("velocity = [0.0, -0.76]", "velocity = [0.0, 1e200]"),
+                "object.velocity",
+                "exceeds 1e150",
+            ),
+            (
+                ("\nmass = 0.5 ", "\nmass = 1e308 "),
+                "object.mass",
+                "= 1e308",
+            ),
+            // Each value moderate, the product not: ½ m v² = 5e151 J.
+            (
+                ("velocity = [0.0, -0.76]", "velocity = [0.0, 1e76]"),
+                "object.velocity",
+                "the object's kinetic energy",
+            ),
+            (
+                ("deflection = []", "deflection = [0, 0, 1e200]"),
+                "pre_impact.deflection",
+                "largest |c_k| 1e200",
+            ),
+            (
+                ("youngs_modulus = 6.5e10", "youngs_modulus = 1e-145"),
+                "arm.youngs_modulus",
+                "the flexural rigidity EI",
+            ),
+            (
+                ("elements = 10", "elements = 10000000"),
+                "arm.youngs_modulus",
+                "the element stiffness 12EI/h³",
+            ),
+        ];
+        for ((from, to), key, says) in cases {
+            let text = with((from, to));
+            let text = if key == "arm.youngs_modulus" && to.starts_with("elements") {
+                // EI = 1e128 N m² is representable, and so is 3EI/l³; on 1e7 elements
+                // 12EI/h³ = 3e150 N/m is not.
+                text.replace("youngs_modulus = 6.5e10", "youngs_modulus = 1e130")
+                    .replace("area_moment = 2.67e-10", "area_moment = 1e-2")
+            } else {
+                text
+            };
+            let e = error_of(&text);
+            assert_eq!(e.key, key, "{e}");
+            assert!(e.message.contains(says), "{e}");
+            assert!(e.message.contains("[1e-150, 1e150]"), "{e}");
+        }
+        // Extreme but representable: accepted.
+        for (from, to) in [
+            ("\nmass = 0.5 ", "\nmass = 1e20 "),
+            ("\nmass = 0.5 ", "\nmass = 1e-20 "),
+            ("hub_inertia = 1.3233e-4", "hub_inertia = 1e20"),
+            ("length = 0.725", "length = 1e-6"),
+        ] {
+            Scenario::from_toml_str(&with((from, to)), "x.toml").unwrap();
+        }
     }
 }

@@ -22,6 +22,8 @@ pub(crate) enum Range {
     NonNegative,
     /// In [lo, hi].
     Closed(f64, f64),
+    /// In [lo, hi).
+    HalfOpen(f64, f64),
 }
 
 impl Range {
@@ -36,7 +38,9 @@ impl Range {
             Range::NonNegative if v >= 0.0 => Ok(()),
             Range::NonNegative => Err("must be ≥ 0".into()),
             Range::Closed(lo, hi) if (lo..=hi).contains(&v) => Ok(()),
-            Range::Closed(lo, hi) => Err(format!("must be in [{lo}, {hi}]")),
+            Range::Closed(lo, hi) => Err(format!("must be in [{}, {}]", shown(lo), shown(hi))),
+            Range::HalfOpen(lo, hi) if v >= lo && v < hi => Ok(()),
+            Range::HalfOpen(lo, hi) => Err(format!("must be in [{}, {})", shown(lo), shown(hi))),
         }
     }
 }
@@ -153,7 +157,7 @@ impl<'a> Section<'a> {
         range
             .check(x)
             .map(|_| x)
-            .map_err(|m| self.error(key, format!("= {x}: {m} ({unit})")))
+            .map_err(|m| self.error(key, format!("= {}: {m} ({unit})", shown(x))))
     }
 
     /// An integer in [lo, hi] (a float with an integral value is accepted).
@@ -178,7 +182,15 @@ impl<'a> Section<'a> {
             }
         };
         if !(lo as f64..=hi as f64).contains(&x) {
-            return Err(self.error(key, format!("= {x}: must be an integer in [{lo}, {hi}]")));
+            return Err(self.error(
+                key,
+                format!(
+                    "= {}: must be an integer in [{}, {}]",
+                    shown(x),
+                    shown(lo as f64),
+                    shown(hi as f64)
+                ),
+            ));
         }
         Ok(x as u64)
     }
@@ -300,7 +312,7 @@ impl<'a> Section<'a> {
                 } else {
                     Err(self.error(
                         &format!("{key}.{i}"),
-                        format!("= {x}: must be a finite number ({unit})"),
+                        format!("= {}: must be a finite number ({unit})", shown(x)),
                     ))
                 }
             })
@@ -318,6 +330,19 @@ impl<'a> Section<'a> {
             }
         }
         Ok(())
+    }
+}
+
+/// A number for a message, as a reader of the file would write it: the shorter of the
+/// plain and the scientific form of the shortest representation that reads back to
+/// the same double (`1e300`, not 301 digits; `0.725`, `6.5e10`, `2.67e-10`, `10000001`).
+pub(crate) fn shown(x: f64) -> String {
+    let plain = format!("{x}");
+    let scientific = format!("{x:e}");
+    if scientific.len() < plain.len() {
+        scientific
+    } else {
+        plain
     }
 }
 
@@ -352,5 +377,33 @@ fn type_name(v: &Value) -> &'static str {
         Value::Datetime(_) => "a date",
         Value::Array(_) => "an array",
         Value::Table(_) => "a table",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shown;
+
+    #[test]
+    fn numbers_in_messages_are_short_and_read_back() {
+        // Regression (issue 11): `length = 1e300` was echoed with 301 digits.
+        for (x, text) in [
+            (1e300, "1e300"),
+            (-1e-300, "-1e-300"),
+            (0.725, "0.725"),
+            (6.5e10, "6.5e10"),
+            (2.67e-10, "2.67e-10"),
+            (10_000_000.0, "1e7"),
+            (10_000_001.0, "10000001"),
+            (1e-4, "1e-4"),
+            (0.0, "0"),
+            (f64::INFINITY, "inf"),
+            (123456.5, "123456.5"),
+        ] {
+            assert_eq!(shown(x), text);
+            if x.is_finite() {
+                assert_eq!(text.parse::<f64>().unwrap().to_bits(), x.to_bits());
+            }
+        }
     }
 }
