@@ -317,11 +317,58 @@ fn the_finite_motion_converges_in_n_for_every_initial_state() {
         "which initial state converges fastest"
     );
     assert!(m.contains("Relative to N = 20, N = 10 differs"));
-    // The integrators: the paper scenario's runs and the mesh study by the exact
-    // propagator (integrator = "auto"), the nonlinear models of Section 9 by RADAU5.
-    let used = "the exact propagator in Sections 6, 7, 8 and 9, RADAU5 in Section 9";
+    // The integrators: the paper scenario's runs and the linear mesh study by the exact
+    // propagator (integrator = "auto"), the stiffened mesh study and the nonlinear models
+    // of Section 9 by RADAU5.
+    let used = "the exact propagator in Sections 6, 7, 8 and 9, RADAU5 in Sections 7 and 9";
     assert!(section(html, "about").contains(used));
     assert!(section(html, "parameters").contains(used));
+}
+
+#[test]
+fn the_stiffened_model_converges_in_n_beside_the_linear_model() {
+    let html = &report().html;
+    let m = section(html, "mesh-convergence");
+    let start = m
+        .find("<h3 id=\"mesh-stiffened\">")
+        .expect("the stiffened model's mesh study");
+    let s = &m[start..];
+    assert!(s.contains("RADAU5") && s.contains("the default of user scenarios"));
+    // Its own table, after the linear one: N = 5, 10, 20 from the projected initial state.
+    let rows = table_rows(s);
+    let labels: Vec<(&str, &str)> = rows.iter().map(|r| (r[0], r[1])).collect();
+    assert_eq!(
+        labels,
+        [
+            ("stiffened, projected", "5"),
+            ("stiffened, projected", "10"),
+            ("stiffened, projected", "20")
+        ]
+    );
+    assert!(s.contains("Δ vs N = 20"), "the finest quick mesh");
+    for row in &rows {
+        assert_eq!(row.len(), 11, "{row:?}");
+        for cell in [row[2], row[5], row[8]] {
+            let v: f64 = cell.parse().unwrap_or_else(|_| panic!("{cell} in {row:?}"));
+            assert!(v.is_finite(), "{cell} in {row:?}");
+        }
+        let settle: f64 = row[5].parse().unwrap();
+        assert!(settle > 0.0 && settle < 10.0, "{row:?}");
+    }
+    // The stiffening changes the final angle little: within 1 % of the linear model's.
+    let linear = table_rows(m);
+    for (stiff, n) in rows.iter().zip(["5", "10", "20"]) {
+        let lin = linear
+            .iter()
+            .find(|r| r[0] == "projected" && r[1] == n)
+            .expect("the linear projected row");
+        let (a, b): (f64, f64) = (stiff[2].parse().unwrap(), lin[2].parse().unwrap());
+        assert!(((a - b) / b).abs() < 0.01, "N = {n}: {a} against {b}");
+    }
+    // The comparison with the linear model, from the numbers.
+    assert!(s.contains("for the linear model"), "the comparison");
+    assert!(s.contains("stiffened model converges"));
+    assert!(s.contains("N = 10 suffices") || s.contains("N = 10 does not suffice"));
 }
 
 #[test]

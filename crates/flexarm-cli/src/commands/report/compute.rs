@@ -42,6 +42,10 @@ pub const MESH_INITIAL_STATES: [InitialState; 3] = [
     InitialState::Projected,
 ];
 
+/// The initial states of the mesh study of the stiffened model (with RADAU5): the
+/// default of user scenarios.
+pub const MESH_STIFFENED_STATES: [InitialState; 1] = [InitialState::Projected];
+
 /// Simulated time of the paper-scenario runs with `--quick` (all but the mesh study's), s.
 pub const QUICK_DURATION: f64 = 2.0;
 
@@ -97,8 +101,22 @@ pub struct MeshStudy {
     pub counts: Vec<usize>,
     /// Simulated time, s (the scenario's, also with `--quick`).
     pub duration: f64,
-    /// Per initial state (in [`MESH_INITIAL_STATES`] order), one run per count.
+    /// The linear model with the exact propagator: per initial state (in
+    /// [`MESH_INITIAL_STATES`] order), one run per count.
     pub runs: Vec<(InitialState, Vec<Run>)>,
+    /// The stiffened model with RADAU5: per initial state (in [`MESH_STIFFENED_STATES`]
+    /// order), one run per count.
+    pub stiffened: Vec<(InitialState, Vec<Run>)>,
+}
+
+impl MeshStudy {
+    /// Every run of the study, the linear model's first.
+    pub fn all_runs(&self) -> impl Iterator<Item = &Run> {
+        self.runs
+            .iter()
+            .chain(&self.stiffened)
+            .flat_map(|(_, runs)| runs)
+    }
 }
 
 /// The impulsive event, solved four ways.
@@ -238,11 +256,15 @@ fn jobs(s: &Scenario, kane: &Scenario, duration: f64) -> (Vec<Job>, usize, usize
     (all, nv, nm)
 }
 
-/// The mesh-study jobs, the largest meshes first (they take longest), and the counts.
+/// The mesh-study jobs, the largest meshes first (they take longest; at each count the
+/// stiffened model's RADAU5 runs before the linear model's exact ones), each tagged with
+/// its series: `k` < [`MESH_INITIAL_STATES`]`.len()` the linear model's initial state
+/// `k`, then the stiffened model's [`MESH_STIFFENED_STATES`]. Also the counts.
 ///
 /// The study runs the scenario's whole duration also with `--quick`: the joint comes to
-/// rest after the quick runs' end, and the exact propagator makes the coarse meshes
-/// of the quick study cheap.
+/// rest after the quick runs' end, and the exact propagator (linear) and RADAU5, whose
+/// step count does not grow with N (stiffened), make the coarse meshes of the quick
+/// study cheap.
 fn mesh_jobs(s: &Scenario, quick: bool) -> (Vec<(usize, Job)>, Vec<usize>) {
     let counts: Vec<usize> = if quick {
         MESH_COUNTS[..QUICK_MESH_COUNTS].to_vec()
@@ -250,7 +272,26 @@ fn mesh_jobs(s: &Scenario, quick: bool) -> (Vec<(usize, Job)>, Vec<usize>) {
         MESH_COUNTS.to_vec()
     };
     let mut jobs = Vec::new();
+    let linear = MESH_INITIAL_STATES.len();
     for &elements in counts.iter().rev() {
+        for (k, &initial_state) in MESH_STIFFENED_STATES.iter().enumerate() {
+            let mut motion = s.motion;
+            motion.settings.model = Model::Stiffened;
+            motion.settings.integrator = Integrator::Radau5;
+            motion.settings.initial_state = initial_state;
+            jobs.push((
+                linear + k,
+                Job {
+                    label: format!(
+                        "stiffened, {}, N = {elements}",
+                        initial_state_name(initial_state)
+                    ),
+                    problem: s.problem.clone(),
+                    elements,
+                    motion,
+                },
+            ));
+        }
         for (k, &initial_state) in MESH_INITIAL_STATES.iter().enumerate() {
             let mut motion = s.motion;
             motion.settings.integrator = Integrator::Exact;
@@ -287,6 +328,7 @@ fn mesh(s: &Scenario, quick: bool) -> Result<MeshStudy> {
         .collect::<Result<Vec<_>>>()?;
     let mut runs: Vec<(InitialState, Vec<Run>)> = MESH_INITIAL_STATES
         .iter()
+        .chain(&MESH_STIFFENED_STATES)
         .map(|&state| (state, Vec::new()))
         .collect();
     for (k, run) in done {
@@ -295,10 +337,12 @@ fn mesh(s: &Scenario, quick: bool) -> Result<MeshStudy> {
     for (_, row) in &mut runs {
         row.sort_by_key(|run| run.run.summary.elements);
     }
+    let stiffened = runs.split_off(MESH_INITIAL_STATES.len());
     Ok(MeshStudy {
         counts,
         duration: s.motion.settings.duration,
         runs,
+        stiffened,
     })
 }
 

@@ -152,7 +152,7 @@ pub fn header(r: &Results, version: &str, date: &str) -> String {
 
 /// The finite-motion runs each section shows, by section id.
 fn runs_by_section(r: &Results) -> [(&'static str, Vec<&Run>); 4] {
-    let mesh = r.mesh.runs.iter().flat_map(|(_, runs)| runs).collect();
+    let mesh = r.mesh.all_runs().collect();
     let models = std::iter::once(r.default_run())
         .chain(&r.models)
         .chain(&r.kane_runs)
@@ -1003,14 +1003,7 @@ pub fn finite_motion(r: &Results) -> Result<String> {
         "<p class=\"note\">Settle time: when the joint sticks for the rest of the run (– if it \
          is moving at the end). Wall time of each run while the {} runs of this report share \
          {} threads.</p>",
-        r.variants.len()
-            + r.models.len()
-            + r.kane_runs.len()
-            + r.mesh
-                .runs
-                .iter()
-                .map(|(_, runs)| runs.len())
-                .sum::<usize>(),
+        r.variants.len() + r.models.len() + r.kane_runs.len() + r.mesh.all_runs().count(),
         r.threads
     );
     body.push_str(&failure_note(&r.variants.iter().collect::<Vec<_>>()));
@@ -1075,10 +1068,9 @@ fn mesh_orders(n: &[usize], x: &[Option<f64>]) -> Vec<Option<f64>> {
         .collect()
 }
 
-/// The mesh study in numbers, per initial state.
-fn mesh_values(r: &Results) -> Vec<(InitialState, MeshValues)> {
-    r.mesh
-        .runs
+/// One model's mesh study in numbers, per initial state.
+fn mesh_values(series: &[(InitialState, Vec<Run>)]) -> Vec<(InitialState, MeshValues)> {
+    series
         .iter()
         .map(|(state, runs)| {
             let values = MESH_QUANTITIES
@@ -1179,18 +1171,55 @@ pub fn mesh_convergence(r: &Results) -> String {
             }
         },
     );
-    let values = mesh_values(r);
+    let values = mesh_values(&study.runs);
+    body.push_str(&mesh_table(
+        "initial state",
+        &|state| initial_state_name(state).to_string(),
+        counts,
+        &study.runs,
+        &values,
+    ));
+    let _ = writeln!(
+        body,
+        "<p class=\"note\">Settle time: when the joint sticks for the rest of the run (– if it \
+         is moving at the end). Peak tip deflection: the largest |q<sub>6</sub>| of the \
+         samples at {} samples/s. Longest wall time of one run at each N, sharing {} threads \
+         with the rest of the report: {}.</p>",
+        short(r.scenario.motion.settings.sample_rate, 6),
+        r.threads,
+        mesh_walls(counts, &study.runs)
+    );
+    body.push_str(&failure_note(
+        &study
+            .runs
+            .iter()
+            .flat_map(|(_, runs)| runs)
+            .collect::<Vec<_>>(),
+    ));
+    body.push_str(&mesh_interpretation(r, &values));
+    body.push_str(&stiffened_mesh(r, &values));
+    section(SECTIONS[6].0, &heading(6), &body)
+}
+
+/// The table of a mesh study: per series (labelled by `label` in the first column,
+/// headed `first`) and element count, the value, Δ to the finest mesh and observed order
+/// of each of [`MESH_QUANTITIES`].
+fn mesh_table(
+    first: &str,
+    label: &dyn Fn(InitialState) -> String,
+    counts: &[usize],
+    series: &[(InitialState, Vec<Run>)],
+    values: &[(InitialState, MeshValues)],
+) -> String {
+    let finest = counts.last().copied().unwrap_or(0);
     let mut rows: Vec<Vec<String>> = Vec::new();
-    for ((state, runs), (_, per_quantity)) in study.runs.iter().zip(&values) {
+    for ((state, runs), (_, per_quantity)) in series.iter().zip(values) {
         let orders: Vec<Vec<Option<f64>>> = per_quantity
             .iter()
             .map(|x| mesh_orders(counts, x))
             .collect();
         for (i, run) in runs.iter().enumerate() {
-            let mut row = vec![
-                initial_state_name(*state).to_string(),
-                run.run.summary.elements.to_string(),
-            ];
+            let mut row = vec![label(*state), run.run.summary.elements.to_string()];
             for (((_, _, digits), x), p) in MESH_QUANTITIES.iter().zip(per_quantity).zip(&orders) {
                 let last = x.last().copied().flatten();
                 row.push(x[i].map_or("–".into(), |v| num(v, *digits)));
@@ -1204,9 +1233,9 @@ pub fn mesh_convergence(r: &Results) -> String {
         }
     }
     let delta = format!("Δ vs N = {finest}");
-    body.push_str(&table(
+    table(
         &[
-            "initial state",
+            first,
             "N",
             "final joint angle q<sub>1</sub> (rad)",
             &delta,
@@ -1219,13 +1248,16 @@ pub fn mesh_convergence(r: &Results) -> String {
             "order",
         ],
         &rows,
-    ));
+    )
+}
+
+/// "N = 5: 0.01 s, N = 10: …": the longest wall time of one run of `series` at each count.
+fn mesh_walls(counts: &[usize], series: &[(InitialState, Vec<Run>)]) -> String {
     let walls: Vec<String> = counts
         .iter()
         .enumerate()
         .map(|(i, n)| {
-            let wall = study
-                .runs
+            let wall = series
                 .iter()
                 .filter_map(|(_, runs)| runs.get(i))
                 .map(|run| run.wall)
@@ -1233,25 +1265,217 @@ pub fn mesh_convergence(r: &Results) -> String {
             format!("N = {n}: {} s", num(wall, 2))
         })
         .collect();
+    walls.join(", ")
+}
+
+/// The mesh study of the stiffened model (RADAU5), its table and how it converges
+/// against the linear model's (`linear`: the values of [`mesh_values`] for the linear
+/// runs) from the same initial state.
+fn stiffened_mesh(r: &Results, linear: &[(InitialState, MeshValues)]) -> String {
+    let study = &r.mesh;
+    let counts = &study.counts;
+    if study.stiffened.iter().all(|(_, runs)| runs.is_empty()) {
+        return String::new();
+    }
+    let settings = &r.scenario.motion.settings;
+    let states: Vec<String> = study
+        .stiffened
+        .iter()
+        .map(|(state, _)| format!("<b>{}</b>", initial_state_name(*state)))
+        .collect();
+    let default_state = InitialState::default();
+    let is_default = study
+        .stiffened
+        .iter()
+        .any(|(state, _)| *state == default_state);
+    let mut body = String::from("<h3 id=\"mesh-stiffened\">The stiffened model</h3>\n");
     let _ = writeln!(
         body,
-        "<p class=\"note\">Settle time: when the joint sticks for the rest of the run (– if it \
-         is moving at the end). Peak tip deflection: the largest |q<sub>6</sub>| of the \
-         samples at {} samples/s. Longest wall time of one run at each N, sharing {} threads \
+        "<p>The same study for the stiffened model (Eq. 15 with geometric stiffening, Section \
+         {}), which the exact propagator cannot integrate: RADAU5 (<code>integrator = \
+         \"radau5\"</code>, the scenario's rtol = {}, atol = {}) on the same N = {} over {} s, \
+         from the {} initial state{}. Its Δ therefore also holds RADAU5's error, at the level \
+         of its tolerances; the linear model's rows with the same initial state are the ones \
+         to compare with.</p>",
+        number("model-choice"),
+        sci(settings.rtol, 2),
+        sci(settings.atol, 2),
+        counts
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join(", "),
+        short(study.duration, 4),
+        and_list(&states),
+        if is_default {
+            format!(
+                " — the default of user scenarios (<code>initial_state</code> not given; the \
+                 paper scenario sets <code>\"{}\"</code>)",
+                initial_state_name(r.scenario.motion.settings.initial_state)
+            )
+        } else {
+            String::new()
+        }
+    );
+    let values = mesh_values(&study.stiffened);
+    body.push_str(&mesh_table(
+        "model, initial state",
+        &|state| format!("stiffened, {}", initial_state_name(state)),
+        counts,
+        &study.stiffened,
+        &values,
+    ));
+    let _ = writeln!(
+        body,
+        "<p class=\"note\">Longest wall time of one stiffened run at each N, sharing {} threads \
          with the rest of the report: {}.</p>",
-        short(r.scenario.motion.settings.sample_rate, 6),
         r.threads,
-        walls.join(", ")
+        mesh_walls(counts, &study.stiffened)
     );
     body.push_str(&failure_note(
         &study
-            .runs
+            .stiffened
             .iter()
             .flat_map(|(_, runs)| runs)
             .collect::<Vec<_>>(),
     ));
-    body.push_str(&mesh_interpretation(r, &values));
-    section(SECTIONS[6].0, &heading(6), &body)
+    for (state, x) in &values {
+        let Some((_, lin)) = linear.iter().find(|(s, _)| s == state) else {
+            continue;
+        };
+        body.push_str(&stiffened_interpretation(r, *state, x, lin));
+    }
+    body
+}
+
+/// How the stiffened model's mesh study (`stiff`) converges against the linear model's
+/// (`lin`) from the same initial state, in words from the numbers.
+fn stiffened_interpretation(
+    r: &Results,
+    state: InitialState,
+    stiff: &MeshValues,
+    lin: &MeshValues,
+) -> String {
+    let counts = &r.mesh.counts;
+    let paper_n = r.scenario.elements;
+    let (Some(&coarsest), Some(&finest)) = (counts.first(), counts.last()) else {
+        return String::new();
+    };
+    let Some(paper_i) = counts.iter().position(|&n| n == paper_n) else {
+        return String::new();
+    };
+    if paper_n == finest {
+        return String::new();
+    }
+    let last = counts.len() - 1;
+    let angle_error = |x: &MeshValues| match (x[0][paper_i], x[0][last]) {
+        (Some(v), Some(f)) => (v - f).abs(),
+        _ => f64::NAN,
+    };
+    let order = |x: &MeshValues| {
+        mesh_orders(counts, &x[0]).last().copied().flatten().map_or(
+            " (no order: the column is not monotone in N)".to_string(),
+            |p| format!(" (order {})", num(p, 2)),
+        )
+    };
+    let worst = |x: &MeshValues, n: usize| {
+        x.iter()
+            .filter_map(|q| mesh_relative(counts, q, n))
+            .fold(0.0, f64::max)
+    };
+    let percent = |e: f64| format!("{} %", sci(100.0 * e, 2));
+    let (es, el) = (angle_error(stiff), angle_error(lin));
+    let ratio = es / el;
+    let pace = if !ratio.is_finite() {
+        "no ratio can be formed".to_string()
+    } else if ratio > 2.0 {
+        format!(
+            "the stiffened model converges more slowly, {}× the linear model's difference",
+            short(ratio, 2)
+        )
+    } else if ratio < 0.5 {
+        format!(
+            "the stiffened model converges faster, {}× the linear model's difference",
+            short(ratio, 2)
+        )
+    } else {
+        format!(
+            "the stiffened model converges about as fast as the linear one (ratio {})",
+            num(ratio, 2)
+        )
+    };
+    let name = format!("<b>{}</b>", initial_state_name(state));
+    let mut out = format!(
+        "<p>From the {name} initial state, at the paper's N = {paper_n} the stiffened model's \
+         final joint angle differs from its N = {finest} value by {} rad{}, against {} rad{} for \
+         the linear model: {pace}. ",
+        sci(es, 2),
+        order(stiff),
+        sci(el, 2),
+        order(lin),
+    );
+    let per_n = |x: &MeshValues| -> String {
+        counts[..last]
+            .iter()
+            .map(|&n| format!("N = {n}: {}", percent(worst(x, n))))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = write!(
+        out,
+        "The largest relative difference to N = {finest} over the three quantities is, for the \
+         stiffened model, {}; for the linear model, {}. ",
+        per_n(stiff),
+        per_n(lin)
+    );
+    let threshold = format!("{} %", short(100.0 * SUFFICIENT, 2));
+    let suffices = |x: &MeshValues| worst(x, paper_n) < SUFFICIENT;
+    let _ = write!(
+        out,
+        "To {threshold} in all three quantities, N = {paper_n} {} for the stiffened model {} \
+         the linear one",
+        if suffices(stiff) {
+            "suffices"
+        } else {
+            "does not suffice"
+        },
+        if suffices(stiff) == suffices(lin) {
+            "as for"
+        } else {
+            "unlike for"
+        }
+    );
+    let coarse = |x: &MeshValues| worst(x, coarsest) < SUFFICIENT;
+    let _ = write!(
+        out,
+        "{}.",
+        if coarse(stiff) {
+            format!(", and so does N = {coarsest}")
+        } else if suffices(stiff) {
+            format!(", N = {coarsest} does not")
+        } else {
+            String::new()
+        }
+    );
+    // The model's effect against the mesh's, at the finest mesh.
+    if let (Some(s), Some(l)) = (stiff[0][last], lin[0][last]) {
+        let d = (s - l).abs();
+        let _ = write!(
+            out,
+            " At N = {finest} the two models' final joint angles differ by {} rad, {} the \
+             stiffened model's mesh error at N = {paper_n}: {}.",
+            sci(d, 2),
+            if d > es { "more than" } else { "less than" },
+            if d > es {
+                "the choice of model moves the result more than refining the mesh beyond the \
+                 paper's N"
+            } else {
+                "at the paper's N the mesh, not the model, limits the accuracy"
+            }
+        );
+    }
+    out.push_str("</p>\n");
+    out
 }
 
 /// Initial states with the same results, reported together.
