@@ -21,7 +21,9 @@
 //! * `stiffened_10s_radau5_mesh/N` — the same with RADAU5 on N = 20, 40 and 200 elements;
 //! * `kane_spin_up_20s/{dop853,radau5}` — `scenarios/kane-spin-up.toml` (prescribed hub,
 //!   `stiffened`, 10 elements, rtol 1e-8); `kane_spin_up_20s_radau5_mesh/N` the same with
-//!   RADAU5 on N = 100 elements.
+//!   RADAU5 on N = 100 elements;
+//! * `bending_forces/{strain,band}/N` — K d and K ḋ in strain form (what the right-hand
+//!   side uses) against the band product by diagonals, N = 10 and 1000.
 //!
 //! Run: `cargo bench -p flexarm --bench finite_motion`.
 
@@ -172,4 +174,33 @@ fn free_undamped_10s(b: Bencher, integrator: &str) {
         }
         final_joint_angle(&s)
     });
+}
+
+/// The elastic forces K d and K ḋ of one right-hand side: the strain form the equations
+/// use (`Mesh::bending_forces`) against the band product by diagonals it replaced.
+#[divan::bench(args = ["strain/10", "band/10", "strain/1000", "band/1000"])]
+fn bending_forces(b: Bencher, case: &str) {
+    let (form, n) = case.split_once('/').unwrap();
+    let mesh = flexarm::beam::Mesh::new(0.725, n.parse().unwrap());
+    let dofs = mesh.dofs();
+    let d: Vec<f64> = (0..dofs).map(|i| 1e-3 * (i as f64).sin()).collect();
+    let v: Vec<f64> = (0..dofs).map(|i| 1e-2 * (i as f64).cos()).collect();
+    let (mut kd, mut kv) = (vec![0.0; dofs], vec![0.0; dofs]);
+    if form == "strain" {
+        b.bench_local(|| {
+            mesh.bending_forces(
+                17.355,
+                divan::black_box(&d),
+                divan::black_box(&v),
+                &mut kd,
+                &mut kv,
+            )
+        });
+    } else {
+        let k = flexarm::beam::DiaMatrix::from_sym(&mesh.stiffness_matrix(17.355));
+        b.bench_local(|| {
+            k.mul_vec2(divan::black_box(&d), divan::black_box(&v), &mut kd, &mut kv);
+            kd[0]
+        });
+    }
 }

@@ -15,7 +15,7 @@
 
 mod common;
 
-use common::{Rng, random_problem};
+use common::{Rng, dense_solve, random_problem};
 use flexarm::impulse::fe::FrozenArm;
 use flexarm::impulse::{Contact, ImpulseProblem, Outcome, Tangential, solve_continuous, solve_fe};
 use flexarm::model::{ObjectInertia, to_inertial, to_rotating};
@@ -249,31 +249,6 @@ fn vanishing_hub_inertia_tends_to_a_massless_hub() {
         "J_r = 1e-20 against 0: continuous {:.1e}, FE {:.1e}",
         worst[0], worst[1]
     );
-}
-
-/// Gaussian elimination with partial pivoting on a small dense system.
-fn dense_solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
-    let n = b.len();
-    for k in 0..n {
-        let p = (k..n)
-            .max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))
-            .unwrap();
-        a.swap(k, p);
-        b.swap(k, p);
-        for i in k + 1..n {
-            let f = a[i][k] / a[k][k];
-            for j in k..n {
-                a[i][j] -= f * a[k][j];
-            }
-            b[i] -= f * b[k];
-        }
-    }
-    let mut x = vec![0.0; n];
-    for i in (0..n).rev() {
-        let s: f64 = (i + 1..n).map(|j| a[i][j] * x[j]).sum();
-        x[i] = (b[i] - s) / a[i][i];
-    }
-    x
 }
 
 /// The contact law's targets for g⁺ in rotating (t, n) components (None: free).

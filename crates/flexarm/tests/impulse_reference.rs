@@ -6,34 +6,9 @@
 
 mod common;
 
-use common::{Impulses, Rng, close, random_problem};
+use common::{Impulses, Rng, close, dense_solve, random_problem};
 use flexarm::impulse::{Contact, ImpulseProblem, Tangential, solve_continuous};
 use flexarm::model::ObjectInertia;
-
-/// Gaussian elimination with partial pivoting on a small dense system.
-fn dense_solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
-    let n = b.len();
-    for k in 0..n {
-        let p = (k..n)
-            .max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))
-            .unwrap();
-        a.swap(k, p);
-        b.swap(k, p);
-        for i in k + 1..n {
-            let f = a[i][k] / a[k][k];
-            for j in k..n {
-                a[i][j] -= f * a[k][j];
-            }
-            b[i] -= f * b[k];
-        }
-    }
-    let mut x = vec![0.0; n];
-    for i in (0..n).rev() {
-        let s: f64 = (i + 1..n).map(|j| a[i][j] * x[j]).sum();
-        x[i] = (b[i] - s) / a[i][i];
-    }
-    x
-}
 
 /// Unknowns [q̇1⁺, q̇6⁺, q̇2⁺, q̇3⁺, Λ_x0, Λ_y0] from the inertial-frame equations.
 fn direct_solve(p: &ImpulseProblem) -> [f64; 6] {
