@@ -130,7 +130,7 @@ def test_values_of_the_wrong_type_raise_type_error_naming_the_key(key, value):
 
 
 def test_bad_files_and_dicts():
-    with pytest.raises(ValueError, match=r"<string>: invalid TOML \(line 1\)"):
+    with pytest.raises(ValueError, match=r"<string>: arm: invalid TOML \(line 1\)"):
         flexarm.Scenario.from_toml("[arm\nlength = 1")
     with pytest.raises(FileNotFoundError):
         flexarm.Scenario.from_toml("/nonexistent/scenario.toml")
