@@ -312,7 +312,14 @@ fn a_run_cut_short_writes_what_it_computed_and_exits_1() {
     assert!(rows[n - 1][0] <= time);
     assert_plots(&out_dir);
 
-    let lines: Vec<&str> = stderr.lines().collect();
+    // The diverging run leaves the model's range: one warning line says so.
+    let (warnings, lines): (Vec<&str>, Vec<&str>) =
+        stderr.lines().partition(|l| l.starts_with("warning: "));
+    assert!(
+        warnings.len() == 1 && warnings[0].contains("tip deflection"),
+        "{stderr}"
+    );
+    assert_eq!(s["warnings"].as_array().map(Vec::len), Some(1), "{s}");
     assert_eq!(lines.len(), 1, "{stderr}");
     let line = lines[0];
     assert!(

@@ -183,5 +183,9 @@ fn _flexarm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_bench_impulse, m)?)?;
     m.add_function(wrap_pyfunction!(trajectory::_bench_conversion, m)?)?;
     m.add("PAPER_SCENARIO", flexarm::scenario::PAPER_SCENARIO)?;
+    m.add(
+        "COLUMNS",
+        pyo3::types::PyTuple::new(m.py(), flexarm::dynamics::Sample::COLUMNS)?,
+    )?;
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! `flexarm convergence`: the FE impulsive solution against the continuous one.
 
-use super::{check_elements, load_scenario};
+use super::{apply_elements, check_elements, load_scenario};
 use crate::format::{num, opt, table};
 use anyhow::{Context, Result, bail};
 use flexarm::impulse::convergence::{ConvergenceStudy, study};
@@ -17,6 +17,9 @@ pub fn run(path: Option<&Path>, elements: &[usize], as_json: bool) -> Result<()>
         check_elements(n)?;
     }
     let scenario = load_scenario(path)?;
+    for &n in elements {
+        apply_elements(&mut scenario.clone(), Some(n))?;
+    }
     let result = study(&scenario.problem, elements)
         .with_context(|| format!("{}: convergence study", scenario.source_name))?;
     let paper = path.is_none();

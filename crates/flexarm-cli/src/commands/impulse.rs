@@ -1,6 +1,6 @@
 //! `flexarm impulse`: both solutions of the scenario's event side by side.
 
-use super::{check_elements, load_scenario};
+use super::{apply_elements, load_scenario};
 use crate::format::{num, table};
 use anyhow::{Context, Result};
 use flexarm::impulse::{Outcome, solve_continuous, solve_fe};
@@ -9,8 +9,8 @@ use std::path::Path;
 
 /// Runs the command.
 pub fn run(path: Option<&Path>, elements: Option<usize>, as_json: bool) -> Result<()> {
-    let scenario = load_scenario(path)?;
-    let n = check_elements(elements.unwrap_or(scenario.elements))?;
+    let mut scenario = load_scenario(path)?;
+    let n = apply_elements(&mut scenario, elements)?;
     let problem = &scenario.problem;
     let cont = solve_continuous(problem)
         .with_context(|| format!("{}: continuous solution", scenario.source_name))?;

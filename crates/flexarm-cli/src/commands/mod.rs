@@ -42,6 +42,20 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario> {
     })
 }
 
+/// The element count of a run: the scenario's, or `--elements` applied to it through the
+/// scenario's own checks (the range, and the magnitudes that depend on the mesh:
+/// [`Scenario::set_elements`]), so an override is refused exactly as the same value in
+/// the file would be.
+pub fn apply_elements(scenario: &mut Scenario, elements: Option<usize>) -> Result<usize> {
+    if let Some(n) = elements {
+        check_elements(n)?;
+        scenario
+            .set_elements(n)
+            .map_err(|e| anyhow!("--elements {n}: {e}"))?;
+    }
+    Ok(scenario.elements)
+}
+
 /// Checks an element count given on the command line.
 pub fn check_elements(n: usize) -> Result<usize> {
     if n == 0 || n as u64 > MAX_ELEMENTS {

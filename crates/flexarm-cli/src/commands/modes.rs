@@ -8,7 +8,7 @@
 //! stiffened modes are far from what a mesh of the allowed sizes resolves. `--out DIR` is
 //! locked for the run like every output directory ([`crate::output`]).
 
-use super::{check_elements, load_scenario};
+use super::{apply_elements, load_scenario};
 use crate::format::{num, opt, table};
 use crate::plot::{Chart, Series, write_png_and_svg};
 use anyhow::{Context, Result, bail};
@@ -151,8 +151,8 @@ pub fn run(args: &ModesArgs) -> Result<()> {
             bail!("--spin-rate {omega}: must be a finite, non-negative spin rate in rad/s");
         }
     }
-    let scenario = load_scenario(args.scenario.as_deref())?;
-    let n = check_elements(args.elements.unwrap_or(scenario.elements))?;
+    let mut scenario = load_scenario(args.scenario.as_deref())?;
+    let n = apply_elements(&mut scenario, args.elements)?;
     let (tip_mass, carried) = tip_mass(&scenario, args.without_object)?;
     let arm = &scenario.problem.arm;
     let beam = ModalBeam {

@@ -30,7 +30,7 @@
 //! * `summary.json`: the library's [`Summary`] (the method used, `integrator`: "exact",
 //!   "dopri5", "dop853" or "radau5", with `integrator = "auto"` resolved; what `tolerances` meant;
 //!   solver statistics, `phases` and `events`, extremes, drifts and balance errors,
-//!   `failure`), plus `scenario`, `duration_s`, `sample_rate` and `command_wall_time_s`.
+//!   `failure`, `warnings`), plus `scenario`, `duration_s`, `sample_rate` and `command_wall_time_s`.
 //!   Its `samples` is the number of `trajectory.csv`'s rows; `final_time`, the time
 //!   reached, is that of the last row when the run completes.
 //! * `tip-deflection`, `joint-angle`, `energy`, `friction` as PNG and SVG: the tip
@@ -53,7 +53,7 @@
 //! a heartbeat line on stderr every few seconds shows a long run is alive
 //! ([`crate::heartbeat`]).
 
-use super::{check_elements, load_scenario};
+use super::{apply_elements, check_elements, load_scenario};
 use crate::format::num;
 use crate::heartbeat::{self, Heartbeat};
 use crate::output::{OutputDir, write_atomic};
@@ -147,7 +147,7 @@ pub fn run(
         check_elements(n)?;
     }
     let mut scenario = load_scenario(path)?;
-    let n = check_elements(elements.unwrap_or(scenario.elements))?;
+    let n = apply_elements(&mut scenario, elements)?;
     if let Some(integrator) = integrator {
         scenario.motion.settings.integrator = integrator;
         if let Err(reason) = scenario.motion.propagation() {
@@ -228,6 +228,9 @@ pub fn run(
     dir.commit(staging)?;
 
     print_summary(&scenario.source_name, s, &settings, wall, out, &not_plotted);
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
     match &s.failure {
         Some(f) => Err(Incomplete {
             time: f.time,
@@ -529,7 +532,11 @@ fn print_summary(
         ),
         (
             "peak tip deflection",
-            format!("{} mm", num(1e3 * s.peak_tip_deflection, 5)),
+            format!(
+                "{} mm (between the samples; {} mm at them)",
+                num(1e3 * s.peak_tip_deflection, 5),
+                num(1e3 * s.peak_tip_deflection_sampled, 5)
+            ),
         ),
         (
             "settle time",

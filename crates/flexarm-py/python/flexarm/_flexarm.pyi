@@ -9,6 +9,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 #: The built-in paper scenario's TOML text (``scenarios/paper-capture.toml``).
 PAPER_SCENARIO: str
+COLUMNS: Tuple[str, ...]
 
 class Scenario:
     """A validated scenario: the TOML file's table and the model it defines.

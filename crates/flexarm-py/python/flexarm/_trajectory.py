@@ -6,26 +6,11 @@ from typing import Any, Dict, Iterator, List, Tuple
 
 import numpy as np
 
-#: The columns of ``trajectory.csv``, in its order (SI units: see :class:`Trajectory`).
-COLUMNS: Tuple[str, ...] = (
-    "t",
-    "joint_angle",
-    "joint_rate",
-    "tip_deflection",
-    "tip_rate",
-    "kinetic_energy",
-    "strain_energy",
-    "angular_momentum",
-    "friction_torque",
-    "stuck",
-    "motor_torque",
-    "root_moment",
-    "tip_shear",
-    "object_x",
-    "object_y",
-    "energy_balance",
-    "momentum_balance",
-)
+from ._flexarm import COLUMNS as _NATIVE_COLUMNS
+
+#: The columns of ``trajectory.csv``, in its order (SI units: see :class:`Trajectory`):
+#: the library's ``Sample::COLUMNS``, from the extension.
+COLUMNS: Tuple[str, ...] = tuple(_NATIVE_COLUMNS)
 
 
 def _array(payload: Any, dtype: str) -> np.ndarray:

@@ -400,6 +400,17 @@ impl ArmEquations {
         result
     }
 
+    /// The definiteness of the mass matrix M = M₀ + δ e₀e₀ᵀ at configuration q: the ratio
+    /// 1 + δ·(M₀⁻¹)₀₀ of the hub's effective inertia (the Schur complement of the elastic
+    /// block) to that of the undeformed arm. 1 for the linear model; M stays positive
+    /// definite while it is > 0 (`stiffened`: δ = dᵀ(M_w − K_G)d can be negative).
+    pub fn hub_inertia_ratio(&mut self, q: &[f64]) -> f64 {
+        if self.model == Model::Linear {
+            return 1.0;
+        }
+        1.0 + self.hub_extra(q) * self.z[0]
+    }
+
     /// The hub-configuration term δ = dᵀA d, kg m².
     pub fn hub_extra(&mut self, q: &[f64]) -> f64 {
         let w = &mut self.work;

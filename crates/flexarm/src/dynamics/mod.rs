@@ -2,9 +2,11 @@
 //! ([`equations`]), joint friction ([`crate::friction`]), Rayleigh damping, and their
 //! integration with event location ([`simulate()`](simulate::simulate)).
 
+pub mod cable;
 pub mod equations;
 pub mod exact;
 pub(crate) mod newton;
+pub(crate) mod peaks;
 pub mod settings;
 pub mod simulate;
 
@@ -13,5 +15,6 @@ pub use settings::{
     Control, FiniteMotion, HubMotion, InitialState, Integrator, Propagation, SimulationSettings,
 };
 pub use simulate::{
-    Failure, Sample, SimulationError, SimulationRun, Summary, initial_state, simulate,
+    Failure, MAX_TIP_MASS_RATIO, Sample, SimulationError, SimulationRun, Summary, initial_state,
+    simulate,
 };

@@ -593,12 +593,19 @@ impl Propagator for Radau5Propagator {
             sys,
             newton: &mut self.newton,
         };
-        Ok(self
-            .stepper
-            .advance(&mut arm, clock, &mut |t, y| on_sample(t, Emitted::State(y)))?)
+        let on_sample = std::cell::RefCell::new(on_sample);
+        Ok(self.stepper.advance_observed(
+            &mut arm,
+            clock,
+            &mut |t, y| (*on_sample.borrow_mut())(t, Emitted::State(y)),
+            &mut |t0, end, dense| (*on_sample.borrow_mut())(t0, Emitted::Step { end, dense }),
+        )?)
     }
     fn time(&self) -> f64 {
         self.stepper.time()
+    }
+    fn set_step_budget(&mut self, steps: u64) {
+        self.stepper.set_max_steps(steps);
     }
     fn state(&self) -> &[f64] {
         self.stepper.state()

@@ -110,9 +110,25 @@ pub struct SimulationSettings {
     pub initial_state: InitialState,
     /// Largest step, s (None: the whole span).
     pub max_step: Option<f64>,
+    /// Step budget of the integrators for the whole run (accepted and rejected steps over
+    /// every phase; not used by `exact`): a run that needs more stops with a failure naming
+    /// `simulation.max_steps`. Default [`DEFAULT_MAX_STEPS`].
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
     /// Flexible modes the exact propagator keeps per joint mode (None: every mode up to
     /// [`FULL_BASIS_MAX_ELEMENTS`] elements, the lowest [`TRUNCATED_MODES`] beyond).
     pub modes: Option<usize>,
+}
+
+/// The default step budget of the integrators (`simulation.max_steps`): 10⁷ steps, a few
+/// minutes of DOP853 on a fine mesh; the shipped scenarios need at most a few 10⁵.
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
+
+/// Largest `simulation.max_steps` accepted.
+pub const MAX_STEPS_LIMIT: u64 = 1_000_000_000_000;
+
+fn default_max_steps() -> u64 {
+    DEFAULT_MAX_STEPS
 }
 
 /// Largest mesh on which the exact propagator keeps every mode by default.
@@ -145,6 +161,7 @@ impl Default for SimulationSettings {
             model: Model::Linear,
             initial_state: InitialState::Projected,
             max_step: None,
+            max_steps: DEFAULT_MAX_STEPS,
             modes: None,
         }
     }

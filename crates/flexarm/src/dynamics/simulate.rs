@@ -21,6 +21,7 @@
 use super::equations::{ArmEquations, Hub, HubResult, Model};
 use super::exact::{ExactError, ExactPropagator};
 use super::newton::Radau5Propagator;
+use super::peaks::{MARGIN, PeakSearch};
 use super::settings::{Control, FiniteMotion, HubMotion, InitialState, Propagation};
 use crate::beam::BandedError;
 use crate::friction::{Friction, JointMode};
@@ -34,8 +35,31 @@ use serde::Serialize;
 use std::time::Instant;
 use thiserror::Error;
 
+/// Largest ratio of the tip mass during the motion (end effector plus a captured object) to
+/// the link's mass ρAl for which the finite motion is computed. Measured on the paper's
+/// capture (10 elements, 10 s): up to a ratio of 1.6e6 the exact propagator's energy balance
+/// stays at 5e-14 and RADAU5 agrees; at 1.6e9 the balance is 2e-10; at 1.6e12 the final
+/// joint angle is 5e-3 rad off the heavy-object limit; at 1.6e20 the modal decomposition
+/// returns growing modes and RADAU5's Newton matrix is singular. (DOP853 works, but its step
+/// follows the light hub's fast oscillation against the heavy tip: 1.2 M steps for 10 s at
+/// 1e3 kg.)
+pub const MAX_TIP_MASS_RATIO: f64 = 1e8;
+
 /// Largest number of joint-mode switches in one run before it is declared chattering.
 pub const MAX_SWITCHES: usize = 1_000_000;
+
+/// The model's range of validity in the tip deflection: a run whose |q6| exceeds this
+/// fraction of the link length (10 %) gets a warning in [`Summary::warnings`]. The
+/// equations keep the deflection to first order in the rotating frame (Eq. 15 and the
+/// stiffened model's foreshortening are second-order corrections), so beyond a small
+/// fraction of the length the figures are no longer the arm's.
+pub const DEFLECTION_WARNING_FRACTION: f64 = 0.1;
+
+/// The nonlinear models' hub inertia term J_r + dᵀ(M_w − K_G)d relative to the undeformed
+/// arm's ([`ArmEquations::hub_inertia_ratio`]): a run in which the ratio falls below this
+/// (0.1) gets a warning — the mass matrix approaches singularity (≤ 0: it has lost its
+/// definiteness, and the joint acceleration its meaning).
+pub const HUB_INERTIA_WARNING_RATIO: f64 = 0.1;
 
 /// Errors that prevent a simulation from starting. Each message includes its cause's
 /// text (none is a `source()`, so that a printed error chain says it once and a plain
@@ -122,14 +146,32 @@ pub(crate) trait Propagator {
     fn truncation(&self) -> Option<(usize, f64, f64)> {
         None
     }
+    /// The arm's outputs at any time t (s) of the phase the last
+    /// [`advance`](Self::advance) went through (from its start to [`time`](Self::time)),
+    /// from the same continuous representation as its samples: where the driver locates
+    /// the extremes between the samples. None for a propagator that shows its steps
+    /// instead ([`Emitted::Step`]).
+    fn phase_outputs(&mut self, _sys: &ArmSystem, _t: f64) -> Option<ArmOutputs> {
+        None
+    }
+    /// The steps the next [`advance`](Self::advance) may take (the rest of the run's
+    /// `simulation.max_steps`); a no-op for the exact propagator, which does not step.
+    fn set_step_budget(&mut self, _steps: u64) {}
 }
 
-/// What a propagator emits at a sample time.
+/// What a propagator emits at a sample time (or, for [`Emitted::Step`], at a step start).
 pub(crate) enum Emitted<'a> {
     /// The state y = (q, v, W, A).
     State(&'a [f64]),
     /// The arm's sampled quantities (a propagator in modal coordinates).
     Outputs(ArmOutputs),
+    /// An accepted step of an integrator from the emitted time to `end` (a located event's
+    /// time, or the step's end), with its continuous extension `dense(t, y)` on it: where
+    /// the driver looks for the extremes between the samples.
+    Step {
+        end: f64,
+        dense: &'a dyn Fn(f64, &mut [f64]),
+    },
 }
 
 /// The arm's quantities at one instant, from which a [`Sample`] is assembled (SI units).
@@ -162,12 +204,20 @@ impl Propagator for Stepper {
         clock: &mut SampleClock,
         on_sample: &mut dyn FnMut(f64, Emitted<'_>),
     ) -> Result<Stop, PropagateError> {
-        Ok(Stepper::advance(self, sys, clock, &mut |t, y| {
-            on_sample(t, Emitted::State(y))
-        })?)
+        let on_sample = std::cell::RefCell::new(on_sample);
+        Ok(Stepper::advance_observed(
+            self,
+            sys,
+            clock,
+            &mut |t, y| (*on_sample.borrow_mut())(t, Emitted::State(y)),
+            &mut |t0, end, dense| (*on_sample.borrow_mut())(t0, Emitted::Step { end, dense }),
+        )?)
     }
     fn time(&self) -> f64 {
         Stepper::time(self)
+    }
+    fn set_step_budget(&mut self, steps: u64) {
+        self.set_max_steps(steps);
     }
     fn state(&self) -> &[f64] {
         Stepper::state(self)
@@ -323,12 +373,19 @@ pub struct Summary {
     pub initial_joint_rate: f64,
     /// Post-event tip rate used as initial value, m/s.
     pub initial_tip_rate: f64,
-    /// max |q6|, m.
+    /// max |q6(t)| over the run, m: the continuous-time extreme, located on the dense
+    /// output or the closed form between the samples (`dynamics::peaks`).
     pub peak_tip_deflection: f64,
-    /// max |M(0)|, N m.
+    /// max |M(0)(t)| over the run (root bending moment), N m, continuous-time.
     pub peak_root_moment: f64,
-    /// max |tip shear|, N.
+    /// max |tip shear(t)| over the run, N, continuous-time.
     pub peak_tip_shear: f64,
+    /// max |q6| over the output samples only, m (≤ `peak_tip_deflection`).
+    pub peak_tip_deflection_sampled: f64,
+    /// max |M(0)| over the output samples only, N m.
+    pub peak_root_moment_sampled: f64,
+    /// max |tip shear| over the output samples only, N.
+    pub peak_tip_shear_sampled: f64,
     /// Final joint angle, rad.
     pub final_joint_angle: f64,
     /// Final joint rate, rad/s.
@@ -345,18 +402,31 @@ pub struct Summary {
     pub initial_energy: f64,
     /// E at the end, J.
     pub final_energy: f64,
-    /// max |E − E(0)| / E(0): the drift (meaningful without friction, damping, control).
+    /// max over the samples of |E(t) − E(0)|, divided by the energy scale
+    /// max(|E(0)|, max over the samples of E) (E: kinetic + strain energy of the arm and
+    /// the free object): the drift of E, an integration-error measure only without
+    /// friction, damping, control or a prescribed hub.
     pub energy_drift: f64,
-    /// max |E − W − E(0)| / E(0): the integration error of the energy balance.
+    /// max over the samples of |E(t) − W(t) − E(0)| (the `energy_balance` column), divided
+    /// by the same energy scale: the integration error of the energy balance.
     pub energy_balance_error: f64,
     /// H(0), kg m²/s.
     pub initial_angular_momentum: f64,
-    /// max |H − H(0)| / |H|max: the drift (meaningful without hub torques).
+    /// max over the samples of |H(t) − H(0)|, divided by max over the samples of |H|: the
+    /// drift of the angular momentum, an integration-error measure only without hub
+    /// torques.
     pub momentum_drift: f64,
-    /// max |H − A − H(0)| / |H|max: the integration error of the momentum balance.
+    /// max over the samples of |H(t) − A(t) − H(0)| (the `momentum_balance` column),
+    /// divided by max over the samples of |H|: the integration error of the momentum
+    /// balance.
     pub momentum_balance_error: f64,
     /// Set when the integration stopped before the end.
     pub failure: Option<Failure>,
+    /// The ways the run left the model's range of validity, one sentence each (empty for a
+    /// run inside it): a tip deflection beyond [`DEFLECTION_WARNING_FRACTION`] of the link
+    /// length; for `paper`/`stiffened`, a hub inertia ratio below
+    /// [`HUB_INERTIA_WARNING_RATIO`] at the samples.
+    pub warnings: Vec<String>,
 }
 
 /// The samples and summary of a run (possibly cut short: see `summary.failure`).
@@ -380,6 +450,7 @@ pub(crate) enum Joint {
 }
 
 /// The arm as an ODE system.
+#[derive(Clone)]
 pub(crate) struct ArmSystem {
     pub(crate) eq: ArmEquations,
     pub(crate) n: usize,
@@ -636,6 +707,15 @@ fn equations_for(
 ) -> Result<(ArmEquations, Vec<f64>), SimulationError> {
     let mesh = crate::beam::Mesh::new(problem.arm.length, elements.max(1));
     let (tip_mass, _) = after_event(problem, problem.object.velocity)?;
+    let link_mass = problem.arm.linear_density * problem.arm.length;
+    if tip_mass > MAX_TIP_MASS_RATIO * link_mass {
+        return Err(SimulationError::Unsupported(format!(
+            "object.mass, arm.tip_mass: the tip carries {} kg during the motion, more than {} times the link's mass ρAl = {} kg; beyond that the mass matrix is too ill-conditioned for double precision (the motion is then that of a tip moving at constant velocity, which is not modelled)",
+            crate::scenario::shown(tip_mass),
+            crate::scenario::shown(MAX_TIP_MASS_RATIO),
+            crate::scenario::shown(link_mass),
+        )));
+    }
     let eq = ArmEquations::new(
         &problem.arm,
         tip_mass,
@@ -710,7 +790,7 @@ pub fn simulate(
         Propagation::Explicit(method) => {
             let options = Options {
                 max_step: settings.max_step,
-                max_steps: 500_000_000,
+                max_steps: settings.max_steps,
                 atol_vec: Some(state_tolerances(&sys.eq, settings.atol, y.len())),
                 ..match method {
                     Method::Dopri5 => Options::dopri5(settings.rtol, settings.atol),
@@ -722,7 +802,7 @@ pub fn simulate(
         Propagation::Radau5 => Box::new(Radau5Propagator::new(
             Radau5Options {
                 max_step: settings.max_step,
-                max_steps: 500_000_000,
+                max_steps: settings.max_steps,
                 atol_vec: Some(state_tolerances(&sys.eq, settings.atol, y.len())),
                 ..Radau5Options::new(settings.rtol, settings.atol)
             },
@@ -749,16 +829,30 @@ pub fn simulate(
     let dim = y.len();
     let mut failure = None;
     let mut events = 0u64;
+    // The continuous-time extremes (`dynamics::peaks`): a copy of the system evaluates the
+    // outputs on the integrators' steps while `sys` is lent to the propagator.
+    let mut peaks = PeakSearch::default();
+    let mut probe = sys.clone();
+    let mut probe_y = vec![0.0; dim];
+    // The smallest hub inertia ratio at a sample, and its time (the nonlinear models).
+    let mut lowest_inertia_ratio = (1.0f64, 0.0f64);
 
     loop {
         raw.clear();
         raw_y.clear();
+        probe.joint = sys.joint;
+        propagator.set_step_budget(settings.max_steps.saturating_sub(propagator.stats().steps));
+        let phase_start = propagator.time();
+        let first_sample = samples.len();
         let stop = propagator.advance(&mut sys, &mut clock, &mut |t, e| match e {
             Emitted::State(yy) => {
                 raw.push((t, None));
                 raw_y.extend_from_slice(yy);
             }
             Emitted::Outputs(o) => raw.push((t, Some(o))),
+            Emitted::Step { end, dense } => {
+                step_peaks(&mut peaks, &mut probe, &mut probe_y, t, end, dense);
+            }
         });
         let mut states = raw_y.chunks_exact(dim);
         // What a truncation dropped (booked at the phase start, before these samples)
@@ -769,18 +863,46 @@ pub fn simulate(
         for &(t, o) in &raw {
             let o = match o {
                 Some(o) => o,
-                None => arm_outputs(&mut sys, t, states.next().expect("one state per sample")),
+                None => {
+                    let y = states.next().expect("one state per sample");
+                    let ratio = sys.eq.hub_inertia_ratio(&y[..n]);
+                    if ratio < lowest_inertia_ratio.0 || ratio.is_nan() {
+                        lowest_inertia_ratio = (ratio, t);
+                    }
+                    arm_outputs(&mut sys, t, y)
+                }
             };
-            samples.push(sample(
-                &sys,
-                t,
-                &o,
-                &st,
-                energy0 - lost_e,
-                momentum0 - lost_h,
-            ));
+            let s = sample(&sys, t, &o, &st, energy0 - lost_e, momentum0 - lost_h);
+            peaks.record(t, [s.tip_deflection, s.root_moment, s.tip_shear]);
+            samples.push(s);
         }
+        phase_peaks(
+            &mut peaks,
+            &mut *propagator,
+            &sys,
+            phase_start,
+            &samples[first_sample..],
+        );
         progress(propagator.time());
+        // The step budget counts every phase: each advance may take what is left of it.
+        let over_budget = matches!(
+            stop,
+            Err(PropagateError::Integrate(
+                IntegrateError::TooManySteps { .. }
+            ))
+        );
+        if over_budget && propagation != Propagation::Exact {
+            failure = Some(Failure {
+                time: propagator.time(),
+                reason: format!(
+                    "the integrator needed more than {} steps (the step budget \
+                     `simulation.max_steps`; raise it, or check the scenario for a time scale \
+                     far below the duration)",
+                    settings.max_steps
+                ),
+            });
+            break;
+        }
         match stop {
             Ok(Stop::Finished) => break,
             Ok(Stop::Event { index, time, .. }) => {
@@ -841,6 +963,42 @@ pub fn simulate(
         .max(max_abs(|s| s.kinetic_energy + s.strain_energy))
         .max(f64::MIN_POSITIVE);
     let h_scale = max_abs(|s| s.angular_momentum).max(f64::MIN_POSITIVE);
+    let sampled_peaks = [
+        max_abs(|s| s.tip_deflection),
+        max_abs(|s| s.root_moment),
+        max_abs(|s| s.tip_shear),
+    ];
+    // Every sample is a value of the continuous motion: the extremes are never below them.
+    let true_peaks: [f64; 3] = std::array::from_fn(|k| peaks.value[k].max(sampled_peaks[k]));
+    let mut warnings = Vec::new();
+    let length = problem.arm.length;
+    if true_peaks[0] > DEFLECTION_WARNING_FRACTION * length {
+        warnings.push(format!(
+            "the tip deflection reaches {} m ({} % of the link length {} m) at t = {} s: beyond \
+             the model's range of validity (|q6| ≤ {} % of the length)",
+            sig(true_peaks[0]),
+            sig(100.0 * true_peaks[0] / length),
+            sig(length),
+            sig(peaks.time[0]),
+            100.0 * DEFLECTION_WARNING_FRACTION,
+        ));
+    }
+    let (ratio, at) = lowest_inertia_ratio;
+    if ratio < HUB_INERTIA_WARNING_RATIO || ratio.is_nan() {
+        warnings.push(format!(
+            "the hub inertia term J_r + dᵀ(M_w − K_G)d of the `{}` model falls to {} times its \
+             undeformed value at t = {} s{}: outside the model's range of validity (ratio ≥ {})",
+            format!("{:?}", settings.model).to_lowercase(),
+            sig(ratio),
+            sig(at),
+            if ratio <= 0.0 {
+                " (the mass matrix is no longer positive definite)"
+            } else {
+                ""
+            },
+            HUB_INERTIA_WARNING_RATIO,
+        ));
+    }
     let summary = Summary {
         integrator: propagation.name(),
         tolerances: match propagation {
@@ -873,9 +1031,12 @@ pub fn simulate(
         }),
         initial_joint_rate: st.outcome.joint_rate,
         initial_tip_rate: st.outcome.tip_rate,
-        peak_tip_deflection: max_abs(|s| s.tip_deflection),
-        peak_root_moment: max_abs(|s| s.root_moment),
-        peak_tip_shear: max_abs(|s| s.tip_shear),
+        peak_tip_deflection: true_peaks[0],
+        peak_root_moment: true_peaks[1],
+        peak_tip_shear: true_peaks[2],
+        peak_tip_deflection_sampled: sampled_peaks[0],
+        peak_root_moment_sampled: sampled_peaks[1],
+        peak_tip_shear_sampled: sampled_peaks[2],
         final_joint_angle: last.map_or(problem.state.joint_angle, |s| s.joint_angle),
         final_joint_rate: last.map_or(0.0, |s| s.joint_rate),
         settle_time: if matches!(sys.joint, Joint::Friction(JointMode::Stick)) {
@@ -902,8 +1063,23 @@ pub fn simulate(
             / h_scale,
         momentum_balance_error: max_abs(|s| s.momentum_balance) / h_scale,
         failure,
+        warnings,
     };
     Ok(SimulationRun { samples, summary })
+}
+
+/// x to 4 significant digits, in positional notation between 1e-3 and 1e6.
+fn sig(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || !a.is_finite() {
+        return format!("{x}");
+    }
+    if (1e-3..1e6).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.3e}")
+    }
 }
 
 /// Removes the residual joint rate with a friction impulse; books the impulse and the
@@ -968,14 +1144,99 @@ fn arm_outputs(sys: &mut ArmSystem, t: f64, y: &[f64]) -> ArmOutputs {
     }
 }
 
-fn sample(sys: &ArmSystem, t: f64, o: &ArmOutputs, st: &Start, e0: f64, h0: f64) -> Sample {
+/// The quantities whose extremes the summary reports: (tip deflection q6 m, root bending
+/// moment M(0) = J_r q̈1 − τ N m, tip shear m_tip a_tip N), with the tip's transverse
+/// acceleration a_tip = l q̈1 + q̈6 (− q̇1² q6 for the nonlinear models).
+fn peak_quantities(sys: &ArmSystem, o: &ArmOutputs) -> [f64; 3] {
     let l = sys.eq.mesh().length;
-    let kinetic = o.kinetic_energy + object_energy(st);
-    let h = o.angular_momentum + object_momentum(st);
     let mut a_tip = l * o.joint_acceleration + o.tip_acceleration;
     if sys.eq.model() != Model::Linear {
         a_tip -= o.joint_rate * o.joint_rate * o.tip_deflection;
     }
+    [
+        o.tip_deflection,
+        sys.eq.hub_inertia() * o.joint_acceleration - o.hub_torque,
+        sys.eq.tip_mass() * a_tip,
+    ]
+}
+
+/// Steps quartered for the extremes search; the interior is looked at only where an end
+/// value is within the search's margin of the largest value so far (module `peaks`).
+const STEP_GRID: usize = 4;
+
+/// The extremes on one integrator step [t0, t1] with continuous extension `dense`.
+fn step_peaks(
+    peaks: &mut PeakSearch,
+    probe: &mut ArmSystem,
+    y: &mut [f64],
+    t0: f64,
+    t1: f64,
+    dense: &dyn Fn(f64, &mut [f64]),
+) {
+    if t1 <= t0 {
+        return;
+    }
+    let mut eval = |t: f64| {
+        dense(t, y);
+        let o = arm_outputs(probe, t, y);
+        peak_quantities(probe, &o)
+    };
+    let (x0, x1) = (eval(t0), eval(t1));
+    peaks.record(t0, x0);
+    peaks.record(t1, x1);
+    let near = (0..3).any(|k| x0[k].abs().max(x1[k].abs()) >= (1.0 - MARGIN) * peaks.value[k]);
+    if !near {
+        return;
+    }
+    let mut grid = [(t0, x0); STEP_GRID + 1];
+    for (i, g) in grid.iter_mut().enumerate().skip(1) {
+        let t = if i == STEP_GRID {
+            t1
+        } else {
+            t0 + (t1 - t0) * i as f64 / STEP_GRID as f64
+        };
+        *g = (t, if i == STEP_GRID { x1 } else { eval(t) });
+    }
+    peaks.span(&grid, &mut eval);
+}
+
+/// The extremes on one phase of a propagator with [`Propagator::phase_outputs`] (the exact
+/// one): the grid is the phase's ends and the samples taken in it.
+fn phase_peaks(
+    peaks: &mut PeakSearch,
+    propagator: &mut dyn Propagator,
+    sys: &ArmSystem,
+    t0: f64,
+    phase_samples: &[Sample],
+) {
+    let t1 = propagator.time();
+    let mut eval = |t: f64| {
+        propagator
+            .phase_outputs(sys, t)
+            .map(|o| peak_quantities(sys, &o))
+    };
+    let Some(x0) = eval(t0) else {
+        return;
+    };
+    let mut grid = vec![(t0, x0)];
+    for s in phase_samples {
+        if s.t > grid[grid.len() - 1].0 {
+            grid.push((s.t, [s.tip_deflection, s.root_moment, s.tip_shear]));
+        }
+    }
+    if t1 > grid[grid.len() - 1].0 {
+        if let Some(x1) = eval(t1) {
+            grid.push((t1, x1));
+        }
+    }
+    peaks.span(&grid, &mut |t| eval(t).unwrap_or([0.0; 3]));
+}
+
+fn sample(sys: &ArmSystem, t: f64, o: &ArmOutputs, st: &Start, e0: f64, h0: f64) -> Sample {
+    let l = sys.eq.mesh().length;
+    let kinetic = o.kinetic_energy + object_energy(st);
+    let h = o.angular_momentum + object_momentum(st);
+    let [_, root_moment, tip_shear] = peak_quantities(sys, o);
     let object_position = match st.object {
         Some((_, r, vo)) => [r[0] + vo[0] * t, r[1] + vo[1] * t],
         None => to_inertial(o.joint_angle, [l, o.tip_deflection]),
@@ -992,8 +1253,8 @@ fn sample(sys: &ArmSystem, t: f64, o: &ArmOutputs, st: &Start, e0: f64, h0: f64)
         friction_torque: o.friction_torque,
         motor_torque: o.motor_torque,
         stuck: sys.joint == Joint::Friction(JointMode::Stick),
-        root_moment: sys.eq.hub_inertia() * o.joint_acceleration - o.hub_torque,
-        tip_shear: sys.eq.tip_mass() * a_tip,
+        root_moment,
+        tip_shear,
         object_position,
         energy_balance: kinetic + o.strain_energy - o.work - e0,
         momentum_balance: h - o.angular_impulse - h0,

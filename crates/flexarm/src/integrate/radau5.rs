@@ -542,6 +542,25 @@ impl Radau5Stepper {
         tracking::advance(self, sys, samples, on_sample)
     }
 
+    /// Changes the limit on the steps since the last (re)start (`max_steps`): a caller with
+    /// a budget for the whole integration gives each phase what is left.
+    pub(crate) fn set_max_steps(&mut self, max_steps: u64) {
+        self.opts.max_steps = max_steps;
+    }
+
+    /// [`advance`](Self::advance), calling `on_step(t_old, t_stop, dense)` after each
+    /// accepted step with the span it covers (up to a located event) and its collocation
+    /// polynomial `dense(t, out)` there.
+    pub(crate) fn advance_observed(
+        &mut self,
+        sys: &mut impl StiffSystem,
+        samples: &mut dyn SampleTimes,
+        on_sample: &mut dyn FnMut(f64, &[f64]),
+        on_step: tracking::StepObserver<'_>,
+    ) -> Result<Stop, IntegrateError> {
+        tracking::advance_observed(self, sys, samples, on_sample, Some(on_step))
+    }
+
     /// `RADCOR`'s loop until one step is accepted (labels 10, 20, 30 to the acceptance). On
     /// return the step is committed (y, f(t, y), the dense output) and `self.h`, `self.entry`
     /// say how the next step begins.

@@ -356,6 +356,26 @@ impl Stepper {
         tracking::advance(self, sys, samples, on_sample)
     }
 
+    /// Changes the limit on the steps since the last (re)start (`Options::max_steps`): a
+    /// caller with a budget for the whole integration gives each phase what is left.
+    pub(crate) fn set_max_steps(&mut self, max_steps: u64) {
+        self.opts.max_steps = max_steps;
+    }
+
+    /// [`advance`](Self::advance), calling `on_step(t_old, t_stop, dense)` after each
+    /// accepted step with the span it covers (up to a located event) and its continuous
+    /// extension `dense(t, out)` there (DOP853 then completes the dense output of every
+    /// step: 3 more f evaluations each).
+    pub(crate) fn advance_observed(
+        &mut self,
+        sys: &mut impl OdeSystem,
+        samples: &mut dyn SampleTimes,
+        on_sample: &mut dyn FnMut(f64, &[f64]),
+        on_step: tracking::StepObserver<'_>,
+    ) -> Result<Stop, IntegrateError> {
+        tracking::advance_observed(self, sys, samples, on_sample, Some(on_step))
+    }
+
     /// Restart from the current point (after an event without an explicit restart).
     fn restart_here(&mut self, sys: &mut impl OdeSystem) -> Result<(), IntegrateError> {
         self.start(sys)

@@ -128,6 +128,12 @@ pub(crate) trait DenseStep<S> {
     fn stats_mut(&mut self) -> &mut Stats;
 }
 
+/// An observer of the accepted steps of [`advance`]: called once per step with the span
+/// [t_old, t_stop] it covers (t_stop is a located event's time, or the step's end) and the
+/// step's continuous extension y(t) on it. Used by the finite-motion driver to locate the
+/// extremes of its outputs between the samples.
+pub(crate) type StepObserver<'a> = &'a mut dyn FnMut(f64, f64, &dyn Fn(f64, &mut [f64]));
+
 /// Integrates to t_end or to the first event, whichever comes first, with the rules of
 /// [`Stepper::advance`](super::Stepper::advance).
 pub(crate) fn advance<S: OdeSystem, P: DenseStep<S>>(
@@ -136,13 +142,25 @@ pub(crate) fn advance<S: OdeSystem, P: DenseStep<S>>(
     samples: &mut dyn SampleTimes,
     on_sample: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Stop, IntegrateError> {
+    advance_observed(p, sys, samples, on_sample, None)
+}
+
+/// [`advance`], calling `on_step` after each accepted step (with its continuous extension
+/// completed: DOP853 then spends its 3 dense-output stages on every step).
+pub(crate) fn advance_observed<S: OdeSystem, P: DenseStep<S>>(
+    p: &mut P,
+    sys: &mut S,
+    samples: &mut dyn SampleTimes,
+    on_sample: &mut dyn FnMut(f64, &[f64]),
+    on_step: Option<StepObserver<'_>>,
+) -> Result<Stop, IntegrateError> {
     if p.must_restart() {
         p.restart_here(sys)?;
     }
     // The event state is moved out for the duration of the loop (no allocation: the vectors
     // move), so that it can be borrowed next to the stepper.
     let mut ev = std::mem::take(p.event_state());
-    let result = advance_with(p, &mut ev, sys, samples, on_sample);
+    let result = advance_with(p, &mut ev, sys, samples, on_sample, on_step);
     *p.event_state() = ev;
     result
 }
@@ -153,6 +171,7 @@ fn advance_with<S: OdeSystem, P: DenseStep<S>>(
     sys: &mut S,
     samples: &mut dyn SampleTimes,
     on_sample: &mut dyn FnMut(f64, &[f64]),
+    mut on_step: Option<StepObserver<'_>>,
 ) -> Result<Stop, IntegrateError> {
     if ev.stale && ev.reset(sys, p.now(), p.current(), p.posneg(), p.event_tol(), false) {
         p.stats_mut().event_evaluations += 1;
@@ -178,6 +197,13 @@ fn advance_with<S: OdeSystem, P: DenseStep<S>>(
         let event = find_event(p, ev, sys);
         let t_stop = event.map_or(p.now(), |(_, te, _)| te);
         emit_samples(p, ev, sys, samples, on_sample, t_stop);
+        if let Some(observe) = on_step.as_deref_mut() {
+            p.complete_dense(sys);
+            let stepper = &*p;
+            observe(stepper.step_start(), t_stop, &|t, out| {
+                stepper.dense_at(t, out)
+            });
+        }
         if let Some((index, time, direction)) = event {
             p.complete_dense(sys);
             if (p.now() - time) * dir > 0.0 {

@@ -40,6 +40,7 @@
 //! | `simulation.model` | – | "linear", "paper", "stiffened" | "linear" |
 //! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "projected" (the finite motion converges at order ≈ 4 in N; "continuous", the paper's choice, at order 1) |
 //! | `simulation.max_step` | s | > 0; refused with `integrator = "exact"` | the whole span |
+//! | `simulation.max_steps` | – | integer in [1, 10¹²]; the integrators' step budget for the whole run (accepted and rejected steps), exceeding it stops the run with a failure naming the key; refused with `integrator = "exact"` | 10⁷ |
 //! | `simulation.modes` | – | integer in [1, 2·10⁷]; flexible modes kept by the exact propagator per joint mode (modal truncation; all of them when at least the mesh's count); refused when the scenario does not run the exact propagator | all up to 20 elements, the lowest 40 beyond |
 //! | `friction.coulomb_torque` | N m | ≥ 0 | required in `[friction]` |
 //! | `friction.static_torque` | N m | ≥ coulomb_torque | coulomb_torque |
@@ -81,7 +82,8 @@ use crate::impulse::{
     Contact, Detachment, Event, ImpressedImpulses, ImpulseProblem, RestitutionLaw, Tangential,
 };
 use crate::model::{Arm, ArmState, Object, ObjectInertia, Polynomial};
-use reader::{Range, Section, shown};
+pub(crate) use reader::shown;
+use reader::{Range, Section};
 use std::fmt;
 use std::path::Path;
 
@@ -270,6 +272,28 @@ impl Scenario {
         magnitudes::check(&scenario)?;
         Ok(scenario)
     }
+
+    /// Overrides `discretization.elements` (a command's `--elements`), checked as the
+    /// file's value is: an integer in [1, [`MAX_ELEMENTS`]], and the magnitudes that
+    /// depend on the mesh (the element stiffness, mass and frequency scales, see
+    /// `scenario::magnitudes`). On an error the scenario is left unchanged; the error
+    /// names `discretization.elements`.
+    pub fn set_elements(&mut self, elements: usize) -> Result<(), ScenarioError> {
+        if elements == 0 || elements as u64 > MAX_ELEMENTS {
+            return Err(ScenarioError::new(
+                &self.source_name,
+                "discretization.elements".into(),
+                format!("= {elements}: must be an integer in [1, {MAX_ELEMENTS}]"),
+            ));
+        }
+        let before = self.elements;
+        self.elements = elements;
+        if let Err(e) = magnitudes::check(self) {
+            self.elements = before;
+            return Err(e);
+        }
+        Ok(())
+    }
 }
 
 /// Refuses keys that the rest of the scenario makes ineffective (each would be read
@@ -316,7 +340,7 @@ fn no_silent_keys(
     if let Some(sim) = root.section("simulation")? {
         let exact = propagation == Propagation::Exact;
         if motion.settings.integrator == Integrator::Exact {
-            for key in ["rtol", "atol", "max_step"] {
+            for key in ["rtol", "atol", "max_step", "max_steps"] {
                 if sim.has(key) {
                     return Err(sim.error(
                         key,
@@ -602,6 +626,7 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
         "model",
         "initial_state",
         "max_step",
+        "max_steps",
         "modes",
     ])?;
     let d = SimulationSettings::default();
@@ -647,6 +672,12 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
             _ => InitialState::Continuous,
         },
         max_step: s.number_optional("max_step", Range::Positive, "s")?,
+        max_steps: s.integer_or(
+            "max_steps",
+            d.max_steps,
+            1,
+            crate::dynamics::settings::MAX_STEPS_LIMIT,
+        )?,
         modes: match s.get("modes") {
             None => None,
             Some(_) => Some(s.integer_or("modes", 1, 1, 2 * MAX_ELEMENTS)? as usize),

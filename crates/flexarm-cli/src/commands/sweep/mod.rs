@@ -35,15 +35,18 @@
 //!   whole grid) and `shard_points` (this run's share) — and its state: `complete`
 //!   (false until every point of the shard has its row in the sorted `sweep.csv` and
 //!   the plots are drawn), `failed_points` (rows with a `simulation_failure`, counted
-//!   when complete), and for a merge `merged_from` (the shard directories).
+//!   when complete), and for a merge `merged_from` (the shard directories); and
+//!   `columns`, the unit and meaning of every column of sweep.csv
+//!   (`{"peak_tip_deflection": {"unit": "m", "meaning": …}, …}`).
 //! * `sweep.csv`: a header, then one row per point. Columns: `point`, the swept keys in
 //!   `--set` order, `continuous_<q>` for the 12 quantities q = `joint_rate` (rad/s),
 //!   `tip_rate` (m/s), `object_velocity_x`, `object_velocity_y` (m/s),
 //!   `contact_impulse_x`, `contact_impulse_y`, `joint_reaction_x`, `joint_reaction_y`
 //!   (N s), `energy_before`, `energy_after` (J), `angular_momentum_before`,
 //!   `angular_momentum_after` (kg m²/s); `fe_elements`; `fe_<q>` for the same 12; and with
-//!   `--simulate` `peak_tip_deflection` (m), `peak_root_moment` (N m), `settle_time` (s,
-//!   empty unless the joint ends the run stuck), `final_joint_angle` (rad) and
+//!   `--simulate` `peak_tip_deflection` (m), `peak_root_moment` (N m) (the
+//!   continuous-time extremes of summary.json), `settle_time` (s, empty unless the joint
+//!   ends the run stuck), `final_joint_angle` (rad) and
 //!   `simulation_failure` (empty, or the reason the integration stopped, in double
 //!   quotes). Numbers are in Rust's shortest round-trip form (`{}` of the f64, with an
 //!   exponent outside [1e-4, 1e15)), so they read back bit for bit.
@@ -509,8 +512,12 @@ fn partly_failed(failed: usize, points: usize, csv: &Path) -> Result<()> {
 }
 
 /// Writes sweep.json atomically.
+/// Adds `columns`: the unit and meaning of each column of sweep.csv.
 fn write_definition(path: &Path, definition: &Definition) -> Result<()> {
-    let json = serde_json::to_string_pretty(definition)? + "\n";
+    let keys: Vec<String> = definition.set.iter().map(|a| a.key.clone()).collect();
+    let mut value = serde_json::to_value(definition)?;
+    value["columns"] = table::column_docs(&table::header(&keys, definition.simulate), &keys);
+    let json = serde_json::to_string_pretty(&value)? + "\n";
     write_atomic(path, json.as_bytes())
 }
 
@@ -620,14 +627,19 @@ fn validate(
             set_number(&mut t, &axis.key, v)
                 .map_err(|e| format!("{}: {}: {}", at(), e.key, e.message))?;
         }
+        // `--elements` goes through the scenario's own checks (range and magnitudes).
+        if let Some(n) = elements {
+            set_number(&mut t, "discretization.elements", n as f64)
+                .map_err(|e| format!("{}: --elements: {}", at(), e.message))?;
+        }
         let scenario = Scenario::from_table(&t, name).map_err(|e| match e.key.is_empty() {
             true => format!("{}: {}", at(), e.message),
             false => format!("{}: {}: {}", at(), e.key, e.message),
         })?;
-        Ok(shard.contains(index).then(|| Point {
+        Ok(shard.contains(index).then_some(Point {
             index,
             values,
-            elements: elements.unwrap_or(scenario.elements),
+            elements: scenario.elements,
             scenario,
         }))
     };

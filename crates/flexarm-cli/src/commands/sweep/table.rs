@@ -110,6 +110,85 @@ pub fn key_unit(key: &str) -> Option<&'static str> {
         .map(|(_, unit)| *unit)
 }
 
+/// What an output column means (prefix `continuous_`/`fe_` removed), for sweep.json.
+fn output_meaning(name: &str) -> Option<String> {
+    let axis = |n: &str| match n.rsplit('_').next() {
+        Some("x") => ", inertial x",
+        Some("y") => ", inertial y",
+        _ => "",
+    };
+    Some(match name {
+        "joint_rate" => "post-event joint rate q̇1⁺".into(),
+        "tip_rate" => "post-event tip rate q̇6⁺ (transverse, rotating frame)".into(),
+        n if n.starts_with("object_velocity") => format!("post-event object velocity{}", axis(n)),
+        n if n.starts_with("contact_impulse") => {
+            format!(
+                "contact impulse exerted by the arm on the object{}",
+                axis(n)
+            )
+        }
+        n if n.starts_with("joint_reaction") => {
+            format!("impulse of the joint's bearing on the arm{}", axis(n))
+        }
+        "energy_before" => "kinetic energy of arm and object before the event".into(),
+        "energy_after" => "kinetic energy of arm and object after the event".into(),
+        "angular_momentum_before" => "angular momentum about the joint before the event".into(),
+        "angular_momentum_after" => "angular momentum about the joint after the event".into(),
+        "peak_tip_deflection" => {
+            "max |q6(t)| over the finite motion, continuous-time (summary.json's key)".into()
+        }
+        "peak_root_moment" => {
+            "max |M(0)(t)|, the root bending moment, over the finite motion, continuous-time".into()
+        }
+        "settle_time" => {
+            "time of the last stick when the joint ends the run stuck (empty otherwise)".into()
+        }
+        "final_joint_angle" => "joint angle q1 at the end of the finite motion".into(),
+        "simulation_failure" => {
+            "empty, or why the integration of this point stopped early (text)".into()
+        }
+        _ => return None,
+    })
+}
+
+/// Unit and meaning of every column of a header (the `columns` object of sweep.json).
+pub fn column_docs(header: &[String], keys: &[String]) -> serde_json::Value {
+    let mut columns = serde_json::Map::new();
+    for c in header {
+        let (unit, meaning) = if c == "point" {
+            (
+                "–".to_string(),
+                "index of the grid point (0-based)".to_string(),
+            )
+        } else if c == "fe_elements" {
+            ("–".into(), "elements of the finite-element solution".into())
+        } else if keys.contains(c) {
+            (
+                key_unit(c).unwrap_or("–").to_string(),
+                format!("the swept scenario key {c}"),
+            )
+        } else {
+            let (name, which) = match (c.strip_prefix("continuous_"), c.strip_prefix("fe_")) {
+                (Some(n), _) => (n, "continuous (analytical) solution: "),
+                (_, Some(n)) => (n, "finite-element solution: "),
+                _ => (c.as_str(), ""),
+            };
+            let unit = if name == "simulation_failure" {
+                "–"
+            } else {
+                output_unit(c).unwrap_or("–")
+            };
+            let meaning = output_meaning(name).unwrap_or_default();
+            (unit.to_string(), format!("{which}{meaning}"))
+        };
+        columns.insert(
+            c.clone(),
+            serde_json::json!({ "unit": unit, "meaning": meaning }),
+        );
+    }
+    serde_json::Value::Object(columns)
+}
+
 /// The header: `point`, the swept keys, both solutions, and the simulation columns.
 pub fn header(keys: &[String], simulate: bool) -> Vec<String> {
     let mut h = vec!["point".to_string()];

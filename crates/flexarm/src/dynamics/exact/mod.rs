@@ -193,7 +193,7 @@ pub enum ExactError {
     #[error("modal decomposition: {0}")]
     Decomposition(String),
     /// The root search exceeded its step budget.
-    #[error("event search at t = {time} s exceeded {steps} steps")]
+    #[error("event search at t = {} s exceeded {steps} steps in one sample interval", crate::scenario::shown(*time))]
     TooManySteps {
         /// Time reached, s.
         time: f64,
@@ -201,7 +201,7 @@ pub enum ExactError {
         steps: u64,
     },
     /// The closed form produced a non-finite value.
-    #[error("non-finite state at t = {time} s")]
+    #[error("non-finite state at t = {} s", crate::scenario::shown(*time))]
     NonFinite {
         /// Time, s.
         time: f64,
@@ -227,8 +227,10 @@ impl JointKey {
     }
 }
 
-/// Largest number of marching steps in one phase's event search.
-const MAX_MARCH_STEPS: u64 = 10_000_000;
+/// Largest number of marching steps in the event search over one sample interval (or up to
+/// a located event). A tangency shrinks the steps geometrically and needs tens; 10⁵ bounds
+/// a degenerate search at about a second instead of minutes.
+const MAX_MARCH_STEPS: u64 = 100_000;
 /// Same quiet window as the explicit integrators' default (`Options::event_tol`).
 const EVENT_TOL: f64 = 1e-14;
 
@@ -1311,6 +1313,23 @@ impl Propagator for ExactPropagator {
     fn truncation(&self) -> Option<(usize, f64, f64)> {
         self.modes
             .map(|m| (m, self.truncation.0, self.truncation.1))
+    }
+
+    /// The outputs of the current phase at time t, from its sampler (as its samples, so
+    /// that on a truncated basis they are the same modal quantities), for the driver's
+    /// extremes search. E(τ) goes into a scratch vector in place of `self.e`, which is
+    /// restored, as are the evaluation counts.
+    fn phase_outputs(&mut self, sys: &ArmSystem, t: f64) -> Option<ArmOutputs> {
+        let phase = self.phase.as_ref()?;
+        let tau = t - phase.t0;
+        let mut e = vec![C64::new(0.0, 0.0); phase.lambda.len()];
+        fill_exps(&phase.lambda, tau, &mut e);
+        std::mem::swap(&mut self.e, &mut e);
+        let evaluations = self.stats.evaluations;
+        let o = self.outputs_at(sys, tau);
+        self.stats.evaluations = evaluations;
+        std::mem::swap(&mut self.e, &mut e);
+        Some(o)
     }
 }
 

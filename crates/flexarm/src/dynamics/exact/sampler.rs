@@ -23,15 +23,45 @@ const FUNCTIONALS: usize = 11;
 /// fraction of the row's size at the phase start (|E_j| = e^{Re λ_j τ} only decreases).
 const NEGLIGIBLE: f64 = 1e-20;
 
-/// The map from w to the rows: dense (column-major, one column per entry of w) or sparse
-/// (classical modes: each term touches one coordinate).
+/// Rows per register block of [`add_columns`] (four SSE2 vectors of partial sums).
+const BLOCK: usize = 8;
+
+/// Rows of the functionals' block in [`Map::Sparse`] (FUNCTIONALS padded to whole blocks).
+const FUNCTIONAL_STRIDE: usize = FUNCTIONALS.div_ceil(BLOCK) * BLOCK;
+
+/// The map from w to the rows.
 #[derive(Debug, Clone)]
 enum Map {
-    Dense(Vec<f64>),
+    /// Every row, column-major (one column per entry of w), each column padded with zeros
+    /// to `stride` rows, a multiple of [`BLOCK`].
+    Dense { stride: usize, cols: Vec<f64> },
+    /// Classical modes: each term touches only its own modal coordinates (sparse entries,
+    /// rows below 2k) and the functionals (a dense column-major block of
+    /// [`FUNCTIONAL_STRIDE`] rows, written at row 2k).
     Sparse {
         starts: Vec<usize>,
         entries: Vec<(u32, f64)>,
+        functionals: Vec<f64>,
     },
+}
+
+/// out[r] += Σ_a w_a cols[a·stride + r] for r < stride (a multiple of [`BLOCK`]), the
+/// columns taken in order for every row (each row's sum is the one a column-by-column
+/// update gives, to the bit), by blocks of rows whose partial sums stay in registers over
+/// all the columns instead of a load and a store of every row per column.
+fn add_columns(out: &mut [f64], cols: &[f64], stride: usize, w: &[f64]) {
+    debug_assert!(stride % BLOCK == 0 && out.len() >= stride && cols.len() >= w.len() * stride);
+    for (b, block) in out[..stride].chunks_exact_mut(BLOCK).enumerate() {
+        let mut acc = [0.0; BLOCK];
+        acc.copy_from_slice(block);
+        for (col, &wa) in cols.chunks_exact(stride).zip(w) {
+            let c = &col[b * BLOCK..(b + 1) * BLOCK];
+            for l in 0..BLOCK {
+                acc[l] += wa * c[l];
+            }
+        }
+        block.copy_from_slice(&acc);
+    }
 }
 
 /// The quadratic part of the dissipation: wᵀQw with Q packed as its upper triangle by
@@ -66,7 +96,6 @@ pub(super) struct Sampled<'a> {
 #[derive(Debug, Clone)]
 pub(super) struct Sampler {
     k: usize,
-    rows: usize,
     /// Term at each position of w (the longest-lived first).
     order: Vec<usize>,
     /// Phase time after which the term at each position is negligible (∞: never).
@@ -75,7 +104,9 @@ pub(super) struct Sampler {
     w: Vec<f64>,
     out: Vec<f64>,
     /// Polynomial part of each row (the derivative rows' already differentiated).
-    poly: Vec<[f64; 3]>,
+    /// (by coefficient: `poly[d][r]` multiplies τ^d in row r, so that a sample evaluates
+    /// all rows with vector operations).
+    poly: [Vec<f64>; 3],
     map: Map,
     /// Slow terms (|λ| below [`SLOW_EXPONENT`]): their φ(λ, τ) parts of RATE,
     /// HUB_INTEGRAL and CROSS, evaluated directly (term, coefficients).
@@ -285,20 +316,34 @@ impl Sampler {
             }
         }
         let map = if 4 * nnz > rows * 2 * nt {
-            Map::Dense(dense)
+            let stride = rows.div_ceil(BLOCK) * BLOCK;
+            let mut cols = vec![0.0; stride * 2 * nt];
+            for (padded, col) in cols.chunks_exact_mut(stride).zip(dense.chunks_exact(rows)) {
+                padded[..rows].copy_from_slice(col);
+            }
+            Map::Dense { stride, cols }
         } else {
             let mut starts = Vec::with_capacity(2 * nt + 1);
             starts.push(0);
             let mut entries = Vec::with_capacity(nnz);
-            for col in dense.chunks_exact(rows) {
-                for (r, &v) in col.iter().enumerate() {
+            let mut functionals = vec![0.0; FUNCTIONAL_STRIDE * 2 * nt];
+            for (col, fcol) in dense
+                .chunks_exact(rows)
+                .zip(functionals.chunks_exact_mut(FUNCTIONAL_STRIDE))
+            {
+                for (r, &v) in col[..f].iter().enumerate() {
                     if v != 0.0 {
                         entries.push((r as u32, v));
                     }
                 }
+                fcol[..FUNCTIONALS].copy_from_slice(&col[f..]);
                 starts.push(entries.len());
             }
-            Map::Sparse { starts, entries }
+            Map::Sparse {
+                starts,
+                entries,
+                functionals,
+            }
         };
 
         let quadratic = match &dissipation.dense {
@@ -345,13 +390,12 @@ impl Sampler {
         };
         Sampler {
             k,
-            rows,
             drop_at,
             active: nt,
             w: vec![0.0; 2 * nt],
-            out: vec![0.0; rows],
+            out: vec![0.0; (rows.div_ceil(BLOCK) * BLOCK).max(f + FUNCTIONAL_STRIDE)],
             order,
-            poly: rpoly,
+            poly: [0, 1, 2].map(|d| rpoly.iter().map(|p| p[d]).collect()),
             map,
             slow,
             quadratic,
@@ -366,37 +410,37 @@ impl Sampler {
 
     /// The values at phase time τ, `e` holding E_j = e^{λ_j τ} (all terms).
     pub fn eval(&mut self, tau: f64, e: &[C64], lambda: &[C64]) -> Sampled<'_> {
-        while self.active > 0 && tau >= self.drop_at[self.active - 1] {
-            self.active -= 1;
-        }
+        // The terms that still matter at τ (`drop_at` decreases along the positions; any τ
+        // of the phase may be asked, not only increasing ones).
+        self.active = self.drop_at.partition_point(|&d| d > tau);
         let width = 2 * self.active;
         for (p, &j) in self.order[..self.active].iter().enumerate() {
             self.w[2 * p] = e[j].re;
             self.w[2 * p + 1] = e[j].im;
         }
-        let (k, rows) = (self.k, self.rows);
+        let k = self.k;
         let f = 2 * k;
-        for (o, p) in self.out.iter_mut().zip(&self.poly) {
-            *o = p[0] + tau * (p[1] + tau * p[2]);
+        let [p0, p1, p2] = &self.poly;
+        for (((o, a), b), c) in self.out.iter_mut().zip(p0).zip(p1).zip(p2) {
+            *o = a + tau * (b + tau * c);
         }
         let [c0, c1, c2, c3] = self.hub_cubic;
         self.out[f + HUB_INTEGRAL] = c0 + tau * (c1 + tau * (c2 + tau * c3));
         let w = &self.w[..width];
         match &self.map {
-            Map::Dense(cols) => {
-                for (a, &wa) in w.iter().enumerate() {
-                    let col = &cols[a * rows..(a + 1) * rows];
-                    for (o, c) in self.out.iter_mut().zip(col) {
-                        *o += wa * c;
+            Map::Dense { stride, cols } => add_columns(&mut self.out, cols, *stride, w),
+            Map::Sparse {
+                starts,
+                entries,
+                functionals,
+            } => {
+                let out = &mut self.out[..];
+                for (span, &wa) in starts.windows(2).zip(w) {
+                    for &(r, c) in &entries[span[0]..span[1]] {
+                        out[r as usize] += wa * c;
                     }
                 }
-            }
-            Map::Sparse { starts, entries } => {
-                for (a, &wa) in w.iter().enumerate() {
-                    for &(r, c) in &entries[starts[a]..starts[a + 1]] {
-                        self.out[r as usize] += wa * c;
-                    }
-                }
+                add_columns(&mut out[f..], functionals, FUNCTIONAL_STRIDE, w);
             }
         }
         let mut slow = [0.0; 3];
