@@ -40,10 +40,11 @@ fn impulse<'py>(
     let n = check_elements(elements, s.valid.elements)?;
     let solve = |scenario: &flexarm::scenario::Scenario| {
         guarded(|| {
-            let cont = solve_continuous(&scenario.problem).map_err(|e| {
+            let event = scenario.event_problem();
+            let cont = solve_continuous(&event).map_err(|e| {
                 solver_error(&format!("{}: continuous solution", scenario.source_name), e)
             })?;
-            let fe = solve_fe(&scenario.problem, n).map_err(|e| {
+            let fe = solve_fe(&event, n).map_err(|e| {
                 solver_error(
                     &format!("{}: finite-element solution", scenario.source_name),
                     e,
@@ -151,7 +152,7 @@ fn convergence<'py>(
     drop(s);
     let result = py.detach(|| {
         guarded(|| {
-            study(&scenario.problem, &counts).map_err(|e| {
+            study(&scenario.event_problem(), &counts).map_err(|e| {
                 solver_error(&format!("{}: convergence study", scenario.source_name), e)
             })
         })

@@ -220,8 +220,9 @@ fn evaluate(
             grid.assignments(&grid.point(p.index))
         ))
     };
-    let cont = solve_continuous(&s.problem).map_err(|e| failed("continuous solution", &e))?;
-    let fe = solve_fe(&s.problem, p.elements).map_err(|e| failed("finite-element solution", &e))?;
+    let event = s.event_problem();
+    let cont = solve_continuous(&event).map_err(|e| failed("continuous solution", &e))?;
+    let fe = solve_fe(&event, p.elements).map_err(|e| failed("finite-element solution", &e))?;
     let simulation = if with_simulation {
         let run = catch_unwind(AssertUnwindSafe(|| {
             simulate(&s.problem, p.elements, &s.motion, &mut |_| {

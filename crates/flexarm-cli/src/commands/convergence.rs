@@ -20,7 +20,7 @@ pub fn run(path: Option<&Path>, elements: &[usize], as_json: bool) -> Result<()>
     for &n in elements {
         apply_elements(&mut scenario.clone(), Some(n))?;
     }
-    let result = study(&scenario.problem, elements)
+    let result = study(&scenario.event_problem(), elements)
         .with_context(|| format!("{}: convergence study", scenario.source_name))?;
     let paper = path.is_none();
     if as_json {

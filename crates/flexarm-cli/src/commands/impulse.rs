@@ -11,7 +11,7 @@ use std::path::Path;
 pub fn run(path: Option<&Path>, elements: Option<usize>, as_json: bool) -> Result<()> {
     let mut scenario = load_scenario(path)?;
     let n = apply_elements(&mut scenario, elements)?;
-    let problem = &scenario.problem;
+    let problem = &scenario.event_problem();
     let cont = solve_continuous(problem)
         .with_context(|| format!("{}: continuous solution", scenario.source_name))?;
     let fe = solve_fe(problem, n)

@@ -251,6 +251,23 @@ pub struct FiniteMotion {
 }
 
 impl FiniteMotion {
+    /// The impulsive problem as the event meets it under this motion: a driven hub
+    /// ([`HubMotion`] other than `Free`) is held during the event — a prescribed motion
+    /// cannot take a velocity jump — as a hub inertia 10²⁰ times the arm's rigid inertia
+    /// (the locked-joint limit, which the impulse solvers take smoothly; issue 11's
+    /// mass-ratio limits). Every command that solves the event uses it, so that
+    /// `flexarm impulse` reports the jump `flexarm simulate` starts from.
+    pub fn event_problem(
+        &self,
+        problem: &crate::impulse::ImpulseProblem,
+    ) -> crate::impulse::ImpulseProblem {
+        let mut p = problem.clone();
+        if self.hub != HubMotion::Free {
+            p.arm.hub_inertia = 1e20 * p.arm.rigid_inertia().max(1.0);
+        }
+        p
+    }
+
     /// Why the exact propagator cannot compute this motion (None: it can). The equations are
     /// piecewise linear time-invariant — and so solvable in closed form between joint-mode
     /// switches — for the `linear` model with any friction, damping and constant or PD

@@ -618,11 +618,7 @@ fn start(
     eq: &mut ArmEquations,
     q: &[f64],
 ) -> Result<Start, SimulationError> {
-    // A driven hub is held during the event: it cannot take a velocity jump.
-    let mut p = problem.clone();
-    if motion.hub != HubMotion::Free {
-        p.arm.hub_inertia = 1e20 * p.arm.rigid_inertia().max(1.0);
-    }
+    let p = motion.event_problem(problem);
     let mesh = *eq.mesh();
     let (outcome, mut velocities) = match motion.settings.initial_state {
         InitialState::FiniteElement => {

@@ -138,6 +138,12 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The event's impulsive problem as the finite motion meets it (a driven hub held:
+    /// [`FiniteMotion::event_problem`]); what `impulse`, `convergence` and `sweep` solve.
+    pub fn event_problem(&self) -> ImpulseProblem {
+        self.motion.event_problem(&self.problem)
+    }
+
     /// The built-in paper scenario.
     pub fn paper() -> Self {
         Self::from_toml_str(PAPER_SCENARIO, "built-in paper scenario")

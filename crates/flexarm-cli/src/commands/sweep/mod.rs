@@ -670,8 +670,9 @@ fn assignments(keys: &[String], values: &[f64]) -> String {
 /// `simulate`, the finite motion's summary. The sweep's core, deterministic per point.
 fn evaluate(p: &Point, with_simulation: bool) -> Result<String> {
     let s = &p.scenario;
-    let cont = solve_continuous(&s.problem).context("continuous solution")?;
-    let fe = solve_fe(&s.problem, p.elements).context("finite-element solution")?;
+    let event = s.event_problem();
+    let cont = solve_continuous(&event).context("continuous solution")?;
+    let fe = solve_fe(&event, p.elements).context("finite-element solution")?;
     let mut cells = table::point_cells(p.index, &p.values);
     cells.extend(table::outcome_cells(&cont.outcome));
     cells.push(p.elements.to_string());
