@@ -11,14 +11,17 @@ fn a_closed_stdout_ends_the_run_quietly() {
         &["impulse"][..],
         &["modes", "--count", "3"][..],
     ] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_flexarm"))
+        // The read end is closed before the child starts: its first write meets a broken
+        // pipe however the two processes are scheduled (closing it after the spawn raced
+        // with a child that wrote everything first on a loaded machine).
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let child = Command::new(env!("CARGO_BIN_EXE_flexarm"))
             .args(args)
-            .stdout(Stdio::piped())
+            .stdout(Stdio::from(writer))
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        // Close the read end before the child writes its first line.
-        drop(child.stdout.take());
         let out = child.wait_with_output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");

@@ -6,8 +6,9 @@
 //! stop; the callback here re-attaches to Python, calls the user's callback and
 //! `check_signals`, and on an exception unwinds out of the library with
 //! [`Interrupted`] (`resume_unwind`: no panic message), caught around the call. The
-//! library's state is local to the call, so nothing is left half-done. Between two
-//! progress reports (each joint-mode switch, and the end) it cannot be interrupted.
+//! library's state is local to the call, so nothing is left half-done. The library
+//! reports after every joint-mode switch and, within a phase, at most every
+//! `PROGRESS_INTERVAL` (0.1 s) of wall time: a run stops within about that after Ctrl-C.
 
 use crate::convert::{bool_column, to_py};
 use crate::errors::{Interrupted, SimulationError, panic_error};

@@ -66,6 +66,23 @@ def test_ctrl_c_interrupts_a_long_simulate():
     assert time.perf_counter() - started < 10.0
 
 
+def test_ctrl_c_interrupts_a_run_of_one_long_phase():
+    # No friction: one phase of 10 s on DOP853 (seconds of work). The library reports
+    # progress within a phase every 0.1 s of wall time, where Ctrl-C is seen.
+    d = flexarm.Scenario.paper().to_dict()
+    d.pop("friction")
+    d["simulation"]["integrator"] = "dop853"
+    s = flexarm.Scenario.from_dict(d)
+    timer = sigint_after(0.2)
+    started = time.perf_counter()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            flexarm.simulate(s)
+    finally:
+        timer.cancel()
+    assert time.perf_counter() - started < 1.5
+
+
 def test_ctrl_c_interrupts_a_long_sweep():
     s = flexarm.Scenario.paper()
     speeds = [-0.2 - 0.01 * i for i in range(400)]  # ≈ 400 × 50 ms of simulations

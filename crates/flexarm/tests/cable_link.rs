@@ -19,7 +19,8 @@ fn kane() -> Scenario {
 }
 
 /// A RADAU5 run of the cable from (p, ṗ) at t = 0 to `t_end`, sampled every `dt`:
-/// the sampled states and the statistics.
+/// the sampled states and the statistics. atol = rtol/100, per component as
+/// [`CableSystem::state_tolerances`] gives it (atol/h for the slopes and their rates).
 fn run_cable(
     sys: &mut CableSystem,
     p: &[f64],
@@ -28,11 +29,27 @@ fn run_cable(
     dt: f64,
     rtol: f64,
 ) -> (Vec<(f64, Vec<f64>)>, Stats) {
+    run_cable_with(sys, p, v, t_end, dt, rtol, true)
+}
+
+/// [`run_cable`], with one atol for every entry when `per_component` is false (the
+/// tolerances before the rounding floor was measured; diagnosis only).
+fn run_cable_with(
+    sys: &mut CableSystem,
+    p: &[f64],
+    v: &[f64],
+    t_end: f64,
+    dt: f64,
+    rtol: f64,
+    per_component: bool,
+) -> (Vec<(f64, Vec<f64>)>, Stats) {
     let mut y0 = p.to_vec();
     y0.extend_from_slice(v);
+    let atol = rtol / 100.0;
     let opts = Radau5Options {
         max_steps: 50_000_000,
-        ..Radau5Options::new(rtol, rtol / 100.0)
+        atol_vec: per_component.then(|| sys.state_tolerances(atol)),
+        ..Radau5Options::new(rtol, atol)
     };
     let mut stepper = Radau5Stepper::new(opts, sys, 0.0, &y0, t_end).unwrap();
     let mut clock = SampleClock::new(0.0, dt, t_end).unwrap();
@@ -114,6 +131,7 @@ fn capture(speed: f64, elements: usize, duration: f64) -> (f64, f64, f64, Stats)
 /// Slow capture (0.1 m/s, w_max/l ≈ 0.002): the regimes join — the cable agrees with
 /// `linear` (the issue's peer: 0.02 %). Measured: see the eprintln.
 #[test]
+#[ignore = "measurement (minutes on 2 cores): the driver's checks of the same physics are in tests/geometrically_exact.rs"]
 fn slow_capture_agrees_with_linear() {
     let (diff, peak_fe, peak_cable, stats) = capture(0.1, 10, 1.0);
     let rel = diff / peak_fe;
@@ -130,6 +148,7 @@ fn slow_capture_agrees_with_linear() {
 /// The paper's capture speed, 0.76 m/s: the difference to `linear` (the issue: linear is
 /// 0.41 % off the peer there).
 #[test]
+#[ignore = "measurement (minutes on 2 cores): the driver's checks of the same physics are in tests/geometrically_exact.rs"]
 fn paper_capture_difference_to_linear() {
     let (diff, peak_fe, peak_cable, stats) = capture(0.76, 10, 1.0);
     let rel = diff / peak_fe;
@@ -189,6 +208,7 @@ fn free_hub_conserves_energy_and_angular_momentum() {
 /// The Kane–Ryan–Banerjee spin-up against `stiffened` (which the issue's peer measured at
 /// 0.10 % of its converged peak 0.573787 m).
 #[test]
+#[ignore = "measurement (minutes on 2 cores): the driver's checks of the same physics are in tests/geometrically_exact.rs"]
 fn kane_spin_up_agrees_with_stiffened() {
     let mut s = kane();
     s.motion.settings.sample_rate = 200.0;
@@ -359,28 +379,42 @@ fn costs() {
     }
 }
 
+/// RADAU5 on the first 0.05 s of Kane's spin-up (rtol 1e-8, atol 1e-10) with the real EA
+/// and EA/10, N = 30, 50, 100: with the per-component tolerances of
+/// [`CableSystem::state_tolerances`] and with one atol for every entry (the Newton
+/// iteration stalls on its rounding floor there: module docs of `dynamics::cable`; N = 100
+/// with the real EA then takes 42 125 steps, minutes of wall time).
 #[test]
 #[ignore = "diagnosis"]
 fn kane_n100_steps() {
     let s = kane();
-    for (elements, t_end, ea) in [
-        (50usize, 0.05, None),
-        (100, 0.01, Some(2.8e7)),
-        (100, 0.01, Some(2.8e6)),
-    ] {
-        let opts = CableOptions {
-            axial_rigidity: ea,
-            damping: None,
-        };
-        let cable = CableEquations::new(&s.problem.arm, 0.0, elements, opts).unwrap();
-        let n = cable.dofs();
-        let mut sys = CableSystem::new(cable.clone(), CableDrive::Prescribed(s.motion.hub));
-        let p0 = cable.straight(0.0);
-        let t0 = std::time::Instant::now();
-        let (_, st) = run_cable(&mut sys, &p0, &vec![0.0; n], t_end, 0.01, 1e-8);
-        eprintln!(
-            "N = {elements} EA {ea:?} {t_end} s: {:.3} s wall, {st:?}",
-            t0.elapsed().as_secs_f64()
-        );
+    let ea0 = flexarm::dynamics::cable::default_axial_rigidity(&s.problem.arm);
+    for per_component in [true, false] {
+        for elements in [30usize, 50, 100] {
+            for ea in [ea0, ea0 / 10.0] {
+                let opts = CableOptions {
+                    axial_rigidity: Some(ea),
+                    damping: None,
+                };
+                let cable = CableEquations::new(&s.problem.arm, 0.0, elements, opts).unwrap();
+                let n = cable.dofs();
+                let mut sys = CableSystem::new(cable.clone(), CableDrive::Prescribed(s.motion.hub));
+                let p0 = cable.straight(0.0);
+                let t0 = std::time::Instant::now();
+                let (_, st) = run_cable_with(
+                    &mut sys,
+                    &p0,
+                    &vec![0.0; n],
+                    0.05,
+                    0.01,
+                    1e-8,
+                    per_component,
+                );
+                eprintln!(
+                    "N = {elements} EA {ea:.3e} per-component atol {per_component}: {:.3} s wall, {st:?}",
+                    t0.elapsed().as_secs_f64()
+                );
+            }
+        }
     }
 }

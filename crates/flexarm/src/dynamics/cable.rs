@@ -6,6 +6,12 @@
 //! This is the element of the geometrically exact peer of the issue (Exudyn `ANCFCable2D`,
 //! Gerstmayr & Irschik, J. Sound Vib. 318 (2008) 461–487).
 //!
+//! `model = "geometrically_exact"` runs it through the shared finite-motion driver
+//! ([`crate::dynamics::simulate`]: Karnopp friction with the stick reset
+//! [`CableEquations::hub_velocity_reset`], control, prescribed hub motion, sampling, the
+//! W and A balances, RADAU5 with the O(N) solves below) after an event solved on the cable
+//! itself ([`crate::impulse::cable`]); `tests/geometrically_exact.rs` checks it there.
+//!
 //! # Kinematics
 //! N cubic Hermite elements of length h = l/N; per node i the position r_i and the slope
 //! r'_i (2 + 2 inertial coordinates), interpolated by the shape functions of the FE link
@@ -121,15 +127,40 @@
 //! first 2 s of the spin-up at N = 10, rtol 1e-8: 0.11 s (108 steps) against `stiffened`'s
 //! 0.25 s with RADAU5.
 //!
-//! # Known limitation (open)
-//! When the axial stiffness dominates the Newton matrix by far — (EA/ρA)/h² against the
-//! step's γ², e.g. Kane's beam with the default EA at N = 100 (ω_ax ≈ 5e5 rad/s) — the
-//! simplified Newton iteration stalls: RADAU5 then refreshes J every step and halves the
-//! step (N = 30: 9 steps for the first 0.05 s; N = 50: 433; N = 100: 42 000, but 12 with
-//! EA/10). The Jacobian agrees with central differences to 1e-5 relative in the tests; the
-//! amplification of its error (or of the unpivoted LU's) by the axial/bending ratio is the
-//! suspect. Until resolved, use N ≤ 30 with the real EA, or a smaller EA (its effect on
-//! the results is O(ρA l² q̇1²/EA)).
+//! # Rounding floor of the Newton iteration (measured; tolerances per component)
+//! RADAU5 on `CableSystem` used to stall when the axial stiffness dominates: Kane's beam
+//! (real EA = 1.08e8 N), the first 0.05 s of the spin-up, rtol 1e-8 and atol 1e-10 for
+//! every entry of y, took 9 steps at N = 30, 433 (762 attempts) at N = 50 and 42 125
+//! (68 136 attempts, 350 s) at N = 100, against 8, 12 and 13 with EA/10. Measured
+//! (`tests::rounding_floor_of_the_newton_iteration`, `tests/cable_link.rs::kane_n100_steps`):
+//!
+//! * Not the linear algebra: at the state of the spin-up at 2 ms and h = 1e-5 s, the banded
+//!   LU without pivoting solves γI − J to 1e-13 (RADAU5's norm) of a dense LU with full
+//!   pivoting, N = 30 … 200. A dense LU with partial pivoting, and a dense LU of a
+//!   finite-difference Jacobian, reproduce the stalled run step for step (N = 50, 4 ms: 431
+//!   accepted, 760 attempts, every counter equal), so neither the LU nor K_p is the cause.
+//! * The cause: the Newton increments do not contract but level off at about 1e-2 of the
+//!   norm (FNEWT = 6.8e-4), in the rates of the axial (x) slope components near the tip.
+//!   RADAU5 evaluates f at the stage states y + Z rounded to the grid of the absolute
+//!   positions (ulp(10 m) = 1.8e-15 m, a strain of ulp/h): EA times it is a force noise,
+//!   which the stiff axial and slope modes (ω up to ~1e6 rad/s) pass into the slope rates
+//!   with E⁻¹'s gain γ/(γ² + ω²), largest when γ = u1/h meets ω, h ≈ 1e-6 … 1e-4 s. With
+//!   atol for every entry the scale of a slope rate is atol' = 4.6e-9 1/s (the rates are ≈ 0
+//!   early in the spin-up), below that noise: ‖E⁻¹(f(ỹ) − f(y))‖, ỹ = y rounded anew, peaks
+//!   at 2.6e-3 (N = 30), 4.6e-3 (50), 1.5e-2 (100), 4.2e-2 (200), 2.2e-3 (N = 100, EA/10),
+//!   against FNEWT 6.8e-4: θ ≈ 1, the step is halved until γ is far above the axial
+//!   frequencies. The floor grows with N and √EA, hence the pattern.
+//! * The fix: [`CableSystem::state_tolerances`] gives λ, the slopes and their rates atol/h
+//!   (as the FE driver does for its slopes, for the same reason: atol/h bounds the field by
+//!   atol). The floor's peak drops to 9.4e-4 (N = 30), 9.7e-4 (50), 1.6e-3 (100), 2.2e-3
+//!   (200), and the runs no longer meet it: 8, 9 and 10 steps at N = 30, 50, 100 (EA/10:
+//!   8, 8, 8), 0.03 s at N = 100 (regression test `tests::stiff_axial_mode_does_not_stall_radau5`).
+//!
+//! The floor still exceeds FNEWT at its peak for N ≥ 50 with the real EA: a run whose
+//! steps must stay near 1e-5 s (a capture that excites the axial modes) can still meet it;
+//! a looser atol on the rates lifts it further. Removing it altogether would need f
+//! evaluated from y and Z separately (the element differences of y + Z without rounding),
+//! an extension of [`StiffSystem`] not made here.
 
 use super::equations::{Damping, Hub, HubResult};
 use super::newton::Field;
@@ -666,6 +697,14 @@ impl CableEquations {
         xd[2..].copy_from_slice(&v[2..]);
     }
 
+    /// The inertial velocities Ẋ = J(p) ṗ (the layout of [`Self::inertial_coordinates`]).
+    pub fn inertial_velocities(&self, p: &[f64], v: &[f64]) -> Vec<f64> {
+        let mut x = vec![0.0; self.dofs()];
+        let mut xd = vec![0.0; self.dofs()];
+        Self::inertial(p, v, &mut x, &mut xd);
+        xd
+    }
+
     /// The inertial coordinates X(p) (the root slope r'_0 = λ e(q1), then the nodes).
     pub fn inertial_coordinates(&self, p: &[f64]) -> Vec<f64> {
         let mut x = vec![0.0; self.dofs()];
@@ -969,6 +1008,112 @@ impl CableEquations {
         -s * rd[0] + c * rd[1] - v[1] * (c * r[0] + s * r[1])
     }
 
+    /// Per-component absolute tolerances of the state y = (p, ṗ) for RADAU5's error and
+    /// Newton norms ([`Radau5Options::atol_vec`](crate::integrate::Radau5Options)), from
+    /// the user's `atol` (m for the positions, rad for q1, per second for the rates): the
+    /// slopes r'_i and the root stretch λ (dimensionless) and their rates get atol/h, h the
+    /// element length; q1, the positions and their rates keep atol.
+    ///
+    /// As for the FE models' nodal slopes (`state_tolerances` of `dynamics::simulate`): an
+    /// error δ in a slope moves the axis by at most (4/27)·h·δ, so atol/h bounds the field
+    /// by atol on every mesh. Here it also keeps the slope rates above the rounding floor of
+    /// the Newton iteration (module docs, "Rounding floor of the Newton iteration"): with
+    /// atol for every entry, RADAU5's Newton iteration stalls on fine meshes with the real
+    /// EA (Kane's beam, N = 100: 42 125 steps for the first 0.05 s instead of 10).
+    pub fn state_tolerances(&self, atol: f64) -> Vec<f64> {
+        let n = self.dofs();
+        let slope = atol / (self.length / self.elements as f64);
+        (0..2 * n)
+            .map(|i| {
+                // Index within p or ṗ: λ at 0, r'_j at 4j and 4j + 1, q1 at 1, r_j at 4j − 2
+                // and 4j − 1.
+                let k = i % n;
+                if k == 0 || (k >= 4 && k % 4 <= 1) {
+                    slope
+                } else {
+                    atol
+                }
+            })
+            .collect()
+    }
+
+    /// The tip's coordinate along the hub axis e(q1), m (the link length for a straight,
+    /// unstretched link; less when it bends).
+    pub fn tip_axial(&self, p: &[f64]) -> f64 {
+        let (s, c) = p[1].sin_cos();
+        let r = self.tip_position(p);
+        c * r[0] + s * r[1]
+    }
+
+    /// The tip's inertial acceleration along e⊥(q1), m/s², from the accelerations p̈ — the
+    /// transverse acceleration whose product with the tip mass is the tip shear.
+    pub fn tip_transverse_acceleration(&self, p: &[f64], acc: &[f64]) -> f64 {
+        let (s, c) = p[1].sin_cos();
+        let n = self.dofs();
+        -s * acc[n - 4] + c * acc[n - 3]
+    }
+
+    /// The velocity jump Δṗ = M(p)⁻¹ f of an impulse at configuration p: `hub_impulse`
+    /// N m s on the hub and `impulses` N s on the inertial coordinates X (n entries, the
+    /// layout of [`Self::inertial_coordinates`]: an impulse at node i on entries 4i − 2,
+    /// 4i − 1). Lagrange's impulsive equations M(p)Δṗ = JᵀF_X + ι e_{q1}, M(p) = JᵀM̄J +
+    /// J_r e_{q1}e_{q1}ᵀ, are the equations of motion of the module docs with the
+    /// accelerations replaced by the velocity jump and every force but the impulses (and
+    /// every velocity term) dropped: the same root algebra solves them, O(N). Checked
+    /// against a dense solve with M(p) in the tests.
+    ///
+    /// # Errors
+    /// [`CableError::Dimension`] if p or `impulses` does not have n entries.
+    pub fn impulse_response(
+        &self,
+        p: &[f64],
+        hub_impulse: f64,
+        impulses: &[f64],
+    ) -> Result<Vec<f64>, CableError> {
+        let n = self.dofs();
+        for len in [p.len(), impulses.len()] {
+            if len != n {
+                return Err(CableError::Dimension {
+                    expected: n,
+                    got: len,
+                });
+            }
+        }
+        let mut y = impulses.to_vec();
+        self.factor.solve_in_place(&mut y);
+        let mut dv = vec![0.0; n];
+        self.finish(p, &vec![0.0; n], Hub::Torque(hub_impulse), &y, &mut dv);
+        Ok(dv)
+    }
+
+    /// Brings the hub rate to `target` (rad/s) with an impulse on the hub at configuration
+    /// p, changing ṗ in place (the stick reset of a Karnopp joint); returns the impulse,
+    /// N m s: ι = (target − q̇1)/(M⁻¹)_{q1 q1}.
+    ///
+    /// # Errors
+    /// [`CableError::Dimension`] if p or v does not have n entries.
+    pub fn hub_velocity_reset(
+        &self,
+        p: &[f64],
+        v: &mut [f64],
+        target: f64,
+    ) -> Result<f64, CableError> {
+        let n = self.dofs();
+        if v.len() != n {
+            return Err(CableError::Dimension {
+                expected: n,
+                got: v.len(),
+            });
+        }
+        let unit = self.impulse_response(p, 1.0, &vec![0.0; n])?;
+        let impulse = (target - v[1]) / unit[1];
+        for (vi, ui) in v.iter_mut().zip(&unit) {
+            *vi += impulse * ui;
+        }
+        v[1] = target;
+        Ok(impulse)
+    }
+
     /// Root bending moment M(0) = EI K(0), N m (K the material curvature at x = 0; equals
     /// the FE models' EI w''(0) to first order).
     pub fn root_moment(&self, p: &[f64]) -> f64 {
@@ -1200,6 +1345,12 @@ impl CableSystem {
     /// prescribed hub).
     pub fn tangent(&self) -> Option<&Tangent> {
         self.newton.tangent.as_ref()
+    }
+
+    /// Per-component absolute tolerances of the state y = (p, ṗ):
+    /// [`CableEquations::state_tolerances`].
+    pub fn state_tolerances(&self, atol: f64) -> Vec<f64> {
+        self.equations.state_tolerances(atol)
     }
 
     fn build<T: Field>(t: &Tangent, gamma: T, prescribed: bool, out: &mut Band<T>) -> f64 {
@@ -1749,5 +1900,227 @@ mod tests {
         assert!(eq.tip_deflection(&p).abs() < 1e-15);
         assert!(eq.strain_energy(&p).abs() < 1e-20);
         assert!(eq.root_moment(&p).abs() < 1e-12);
+    }
+
+    #[test]
+    fn impulse_response_solves_the_generalized_mass_matrix() {
+        // M(p) Δṗ = JᵀF_X + ι e_{q1} with the dense M(p) of the tangent, at a curved,
+        // stretched, moving configuration; then the stick reset brings q̇1 to its target and
+        // changes the kinetic energy by ι (q̇1⁺ + q̇1⁻)/2 (an impulse on one coordinate).
+        let eq = CableEquations::new(&arm(), 0.55, 4, CableOptions::default()).unwrap();
+        let n = eq.dofs();
+        let (p, v) = deformed(&eq);
+        let mut f = vec![0.0; n];
+        for (i, fi) in f.iter_mut().enumerate() {
+            *fi = ((i as f64) * 0.37).sin();
+        }
+        let hub = 0.8;
+        let dv = eq.impulse_response(&p, hub, &f).unwrap();
+        let m = eq.tangent(&p, &v, &vec![0.0; n]).mass();
+        let lhs = &m * DVector::from_column_slice(&dv);
+        let (lam, q1) = (p[0], p[1]);
+        let (s, c) = q1.sin_cos();
+        let mut rhs = DVector::from_column_slice(&f);
+        rhs[0] = c * f[0] + s * f[1];
+        rhs[1] = lam * (-s * f[0] + c * f[1]) + hub;
+        let scale = rhs.amax();
+        assert!((lhs - &rhs).amax() < 1e-12 * scale, "M Δṗ ≠ f");
+
+        let mut w = v.clone();
+        let e0 = eq.kinetic_energy(&p, &w);
+        let (before, target) = (w[1], 0.25);
+        let iota = eq.hub_velocity_reset(&p, &mut w, target).unwrap();
+        assert!((w[1] - target).abs() <= f64::EPSILON * target);
+        let de = eq.kinetic_energy(&p, &w) - e0;
+        let expected = iota * 0.5 * (target + before);
+        assert!(
+            (de - expected).abs() < 1e-12 * e0.abs().max(1.0),
+            "{de} vs {expected}"
+        );
+    }
+    /// Kane's beam (`scenarios/kane-spin-up.toml`): 10 m, ρA = 1.2 kg/m, EI = 1.4e4 N m²,
+    /// the default EA = 1.08e8 N.
+    fn kane_arm() -> Arm {
+        Arm {
+            length: 10.0,
+            linear_density: 1.2,
+            youngs_modulus: 7.0e10,
+            area_moment: 2.0e-7,
+            area: None,
+            hub_inertia: 1.0,
+            tip_mass: 0.0,
+        }
+    }
+
+    fn kane_drive() -> CableDrive {
+        CableDrive::Prescribed(HubMotion::SpinUp {
+            spin_rate: 6.0,
+            spin_up_time: 15.0,
+        })
+    }
+
+    fn kane_run(elements: usize, t_end: f64, per_component: bool) -> crate::integrate::Stats {
+        use crate::integrate::{Radau5Options, solve_radau5};
+        let eq = CableEquations::new(&kane_arm(), 0.0, elements, CableOptions::default()).unwrap();
+        let n = eq.dofs();
+        let mut y0 = eq.straight(0.0);
+        y0.extend(vec![0.0; n]);
+        let mut sys = CableSystem::new(eq, kane_drive());
+        let atol = 1e-10;
+        let opts = Radau5Options {
+            max_steps: 100_000,
+            atol_vec: per_component.then(|| sys.state_tolerances(atol)),
+            ..Radau5Options::new(1e-8, atol)
+        };
+        solve_radau5(opts, &mut sys, 0.0, &y0, t_end).unwrap().1
+    }
+
+    #[test]
+    fn stiff_axial_mode_does_not_stall_radau5() {
+        // Kane's beam, real EA, N = 50, the first 4 ms: with the per-component tolerances
+        // 7 steps; with atol for every entry the Newton iteration stalls on its rounding
+        // floor in the slope rates (431 steps; module docs).
+        let st = kane_run(50, 0.004, true);
+        assert!(st.accepted <= 30, "{st:?}");
+        assert!(st.steps <= st.accepted + 5, "Newton failures: {st:?}");
+        // The layout: λ and the slopes (and their rates) get atol/h, q1 and the positions atol.
+        let eq = CableEquations::new(&kane_arm(), 0.0, 2, CableOptions::default()).unwrap();
+        let tol = CableSystem::new(eq, kane_drive()).state_tolerances(1.0);
+        let slope = 2.0 / 10.0;
+        let want = [slope, 1.0, 1.0, 1.0, slope, slope, 1.0, 1.0, slope, slope];
+        assert_eq!(tol.len(), 20);
+        for (i, t) in tol.iter().enumerate() {
+            assert!((t - want[i % 10]).abs() <= 1e-15, "{i}: {t}");
+        }
+    }
+
+    /// The measurements of the module docs' "Rounding floor of the Newton iteration": at the
+    /// state of Kane's spin-up at 2 ms, (1) the banded LU without pivoting against a dense
+    /// LU with full pivoting of γI − J, (2) the Newton increment that rounding of the stage
+    /// state alone produces, E⁻¹ (f(ỹ) − f(y)) with ỹ = y rounded anew, in RADAU5's norm
+    /// (rtol 1e-8, atol 1e-10) against FNEWT, with atol and with the per-component
+    /// tolerances, for step sizes h from 1e-3 to 1e-7 s.
+    #[test]
+    #[ignore = "measurement"]
+    fn rounding_floor_of_the_newton_iteration() {
+        use crate::integrate::radau5::{ALPH, BETA, U1};
+        use crate::integrate::{Radau5Options, solve_radau5};
+        let rtol: f64 = 1e-8;
+        let atol = 1e-10;
+        let rt = 0.1 * rtol.powf(2.0 / 3.0);
+        let fnewt = rt.sqrt().min(0.03);
+        for (ne, eaf) in [
+            (30usize, 1.0),
+            (50, 1.0),
+            (100, 1.0),
+            (100, 0.1),
+            (200, 1.0),
+        ] {
+            let ea = default_axial_rigidity(&kane_arm()) * eaf;
+            let opts = CableOptions {
+                axial_rigidity: Some(ea),
+                damping: None,
+            };
+            let eq = CableEquations::new(&kane_arm(), 0.0, ne, opts).unwrap();
+            let n = eq.dofs();
+            let mut sys = CableSystem::new(eq.clone(), kane_drive());
+            let av = sys.state_tolerances(atol);
+            let mut y0 = eq.straight(0.0);
+            y0.extend(vec![0.0; n]);
+            let ropts = Radau5Options {
+                max_steps: 100_000,
+                atol_vec: Some(av.clone()),
+                ..Radau5Options::new(rtol, atol)
+            };
+            let t = 0.002;
+            let (y, _) = solve_radau5(ropts, &mut sys, 0.0, &y0, t).unwrap();
+            let mut fy = vec![0.0; 2 * n];
+            sys.rhs(t, &y, &mut fy);
+            sys.jacobian(t, &y, &fy);
+            // RADAU5's scale sc_i = atol'_i + rtol' |y_i|, atol' = rtol' atol_i / rtol.
+            let sc_u: Vec<f64> = y.iter().map(|v| rt * atol / rtol + rt * v.abs()).collect();
+            let sc_s: Vec<f64> = y
+                .iter()
+                .zip(&av)
+                .map(|(v, a)| rt * a / rtol + rt * v.abs())
+                .collect();
+            let norm = |v: &[f64], sc: &[f64]| {
+                v.iter().zip(sc).map(|(a, s)| (a / s).powi(2)).sum::<f64>() / v.len() as f64
+            };
+            // (1) The banded LU against a dense one with full pivoting, at h = 1e-5.
+            let h = 1e-5;
+            let gamma = U1 / h;
+            // J = [[0, I], [−M⁻¹K, −M⁻¹C]], the q1 row prescribed (as in `check_newton`).
+            let tg = sys.equations.tangent(&y[..n], &y[n..], &fy[n..]);
+            let mut mm = tg.mass.to_dense();
+            let mut kk = tg.stiffness.to_dense();
+            let mut cc = tg.damping.to_dense();
+            for j in 0..n {
+                mm[(1, j)] = if j == 1 { 1.0 } else { 0.0 };
+                mm[(j, 1)] = if j == 1 { 1.0 } else { 0.0 };
+                kk[(1, j)] = 0.0;
+                cc[(1, j)] = 0.0;
+            }
+            let mk = -mm.clone().lu().solve(&kk).unwrap();
+            let mc = -mm.lu().solve(&cc).unwrap();
+            let mut jac = DMatrix::<f64>::zeros(2 * n, 2 * n);
+            for i in 0..n {
+                jac[(i, n + i)] = 1.0;
+                for j in 0..n {
+                    jac[(n + i, j)] = mk[(i, j)];
+                    jac[(n + i, n + j)] = mc[(i, j)];
+                }
+            }
+            let e1 = DMatrix::<f64>::identity(2 * n, 2 * n) * gamma - &jac;
+            let b: Vec<f64> = (0..2 * n)
+                .map(|i| sc_u[i] * (((i * 7 + 3) % 11) as f64 - 5.0))
+                .collect();
+            sys.factor_real(gamma).unwrap();
+            let mut x = b.clone();
+            sys.solve_real(&mut x);
+            let xf = e1
+                .full_piv_lu()
+                .solve(&DVector::from_vec(b.clone()))
+                .unwrap();
+            let dx: Vec<f64> = (0..2 * n).map(|i| x[i] - xf[i]).collect();
+            let xs: Vec<f64> = xf.iter().copied().collect();
+            eprintln!(
+                "N = {ne}, EA = {ea:.3e}: banded LU vs full pivoting, h = 1e-5: {:.1e} of the \
+                 solution (RADAU5 norm)",
+                (norm(&dx, &sc_u) / norm(&xs, &sc_u)).sqrt()
+            );
+            // (2) The rounding floor.
+            let samples: Vec<Vec<f64>> = (0..4)
+                .map(|k| {
+                    let mut yr = y.clone();
+                    for (i, v) in yr.iter_mut().enumerate().take(n).skip(2) {
+                        let d = 1e-9 * (1.0 + ((i * 13 + 5 * k) % 7) as f64);
+                        *v = (*v + d) - d;
+                    }
+                    let mut fr = vec![0.0; 2 * n];
+                    sys.rhs(t, &yr, &mut fr);
+                    (0..2 * n).map(|i| fr[i] - fy[i]).collect()
+                })
+                .collect();
+            let mut line = format!("   floor (atol / per-component), FNEWT {fnewt:.1e}:");
+            for h in [1e-3, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7] {
+                sys.factor_real(U1 / h).unwrap();
+                sys.factor_complex(ALPH / h, BETA / h).unwrap();
+                let (mut nu, mut ns) = (0.0f64, 0.0f64);
+                for df in &samples {
+                    let mut x = df.clone();
+                    sys.solve_real(&mut x);
+                    let mut re = df.clone();
+                    let mut im = vec![0.0; 2 * n];
+                    sys.solve_complex(&mut re, &mut im);
+                    let u = (norm(&x, &sc_u) + norm(&re, &sc_u) + norm(&im, &sc_u)) / 3.0;
+                    let s = (norm(&x, &sc_s) + norm(&re, &sc_s) + norm(&im, &sc_s)) / 3.0;
+                    nu = nu.max(u.sqrt());
+                    ns = ns.max(s.sqrt());
+                }
+                line += &format!(" {h:.0e}: {nu:.1e}/{ns:.1e}");
+            }
+            eprintln!("{line}");
+        }
     }
 }

@@ -51,6 +51,23 @@ pub enum Model {
     Paper,
     /// Eq. (15) plus the second-order foreshortening terms (geometric stiffening).
     Stiffened,
+    /// The geometrically exact link ([`crate::dynamics::cable`]: an ANCF cable, no
+    /// small-deflection truncation). [`ArmEquations`] built with it are its linearization
+    /// at the straight configuration, i.e. the `Linear` equations (the cable's module docs
+    /// prove the reduction); the finite motion integrates the cable itself.
+    GeometricallyExact,
+}
+
+impl Model {
+    /// The name used in scenario files (`simulation.model`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Linear => "linear",
+            Model::Paper => "paper",
+            Model::Stiffened => "stiffened",
+            Model::GeometricallyExact => "geometrically_exact",
+        }
+    }
 }
 
 /// Rayleigh damping C = α M_w + β K on the elastic coordinates.
@@ -127,7 +144,8 @@ struct Work {
 
 impl ArmEquations {
     /// Assembles the equations for `elements` elements, with `tip_mass` kg at the tip
-    /// (the end effector, plus a captured object).
+    /// (the end effector, plus a captured object). [`Model::GeometricallyExact`] gives its
+    /// linearization, the [`Model::Linear`] equations (and `model()` then says `Linear`).
     pub fn new(
         arm: &Arm,
         tip_mass: f64,
@@ -135,6 +153,10 @@ impl ArmEquations {
         model: Model,
         damping: Option<Damping>,
     ) -> Result<Self, BandedError> {
+        let model = match model {
+            Model::GeometricallyExact => Model::Linear,
+            m => m,
+        };
         let mesh = Mesh::new(arm.length, elements.max(1));
         let n = mesh.dofs();
         let link_mass = mesh.mass_matrix(arm.linear_density);
@@ -523,7 +545,7 @@ fn a_times(
     out: &mut [f64],
 ) -> f64 {
     match model {
-        Model::Linear => {
+        Model::Linear | Model::GeometricallyExact => {
             out.fill(0.0);
             0.0
         }

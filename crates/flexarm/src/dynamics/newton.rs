@@ -47,7 +47,9 @@
 //! Checked in the tests against a dense Jacobian by central differences of the
 //! right-hand side and a dense LU solve, for every model and joint mode.
 
+use super::cable::{CableDrive, CableSystem};
 use super::equations::{ArmEquations, Model};
+use super::settings::HubMotion;
 use super::simulate::{ArmSystem, Emitted, Joint, PropagateError, Propagator};
 use crate::friction::JointMode;
 use crate::integrate::{
@@ -263,7 +265,7 @@ impl ArmNewton {
                 mw[i * w + t] = m;
                 k[i * w + t] = eq.stiffness().get(gi, gj);
                 a[i * w + t] = match eq.model() {
-                    Model::Linear => 0.0,
+                    Model::Linear | Model::GeometricallyExact => 0.0,
                     Model::Paper => m,
                     Model::Stiffened => m - eq.geometric().map_or(0.0, |g| g.get(gi, gj)),
                 };
@@ -511,10 +513,38 @@ impl ArmNewton {
     }
 }
 
+/// The Newton linear algebra of the link in use: the FE models' (this module), or the
+/// geometrically exact link's ([`CableSystem`], its O(N) banded solves in p). For the
+/// cable the quadratures W, A are solved as x = r/γ: they do not feed back, so a simplified
+/// Newton iteration needs no more (their rows lag one iteration behind the state's).
+/// Its hub law enters as a constant torque (the PD and viscous gains are left out of its
+/// Jacobian: an approximate one, which only slows the iteration where they dominate).
+pub(crate) enum LinkNewton {
+    Fe(Box<ArmNewton>),
+    Cable {
+        system: Box<CableSystem>,
+        real_gamma: f64,
+        complex_gamma: Complex<f64>,
+    },
+}
+
+impl LinkNewton {
+    pub(crate) fn new(sys: &ArmSystem) -> Self {
+        match &sys.cable {
+            Some(c) => LinkNewton::Cable {
+                system: Box::new(CableSystem::new(c.clone(), CableDrive::Torque(0.0))),
+                real_gamma: 1.0,
+                complex_gamma: Complex::new(1.0, 0.0),
+            },
+            None => LinkNewton::Fe(Box::new(ArmNewton::new(&sys.eq))),
+        }
+    }
+}
+
 /// The arm with its Newton linear algebra, as RADAU5 sees it.
 pub(crate) struct StiffArm<'a> {
     pub sys: &'a mut ArmSystem,
-    pub newton: &'a mut ArmNewton,
+    pub newton: &'a mut LinkNewton,
 }
 
 impl OdeSystem for StiffArm<'_> {
@@ -536,27 +566,83 @@ impl OdeSystem for StiffArm<'_> {
 }
 
 impl StiffSystem for StiffArm<'_> {
-    fn jacobian(&mut self, _t: f64, y: &[f64], fy: &[f64]) {
-        self.newton.linearize(self.sys, y, fy);
+    fn jacobian(&mut self, t: f64, y: &[f64], fy: &[f64]) {
+        match self.newton {
+            LinkNewton::Fe(nw) => nw.linearize(self.sys, y, fy),
+            LinkNewton::Cable { system, .. } => {
+                let m = 2 * self.sys.n;
+                system.drive = match self.sys.joint {
+                    Joint::Free | Joint::Friction(JointMode::Slip(_)) => CableDrive::Torque(0.0),
+                    // A held hub: q̈1 is given (its value does not enter the Jacobian).
+                    Joint::Friction(JointMode::Stick) | Joint::Driven => {
+                        CableDrive::Prescribed(HubMotion::Free)
+                    }
+                };
+                system.jacobian(t, &y[..m], &fy[..m]);
+            }
+        }
     }
     fn factor_real(&mut self, fac: f64) -> Result<(), SingularMatrix> {
-        self.newton.factor_real(fac)
+        match self.newton {
+            LinkNewton::Fe(nw) => nw.factor_real(fac),
+            LinkNewton::Cable {
+                system, real_gamma, ..
+            } => {
+                *real_gamma = fac;
+                system.factor_real(fac)
+            }
+        }
     }
     fn factor_complex(&mut self, alpha: f64, beta: f64) -> Result<(), SingularMatrix> {
-        self.newton.factor_complex(alpha, beta)
+        match self.newton {
+            LinkNewton::Fe(nw) => nw.factor_complex(alpha, beta),
+            LinkNewton::Cable {
+                system,
+                complex_gamma,
+                ..
+            } => {
+                *complex_gamma = Complex::new(alpha, beta);
+                system.factor_complex(alpha, beta)
+            }
+        }
     }
     fn solve_real(&mut self, b: &mut [f64]) {
-        self.newton.solve_real(b)
+        match self.newton {
+            LinkNewton::Fe(nw) => nw.solve_real(b),
+            LinkNewton::Cable {
+                system, real_gamma, ..
+            } => {
+                let m = 2 * self.sys.n;
+                system.solve_real(&mut b[..m]);
+                for x in &mut b[m..] {
+                    *x /= *real_gamma;
+                }
+            }
+        }
     }
     fn solve_complex(&mut self, re: &mut [f64], im: &mut [f64]) {
-        self.newton.solve_complex(re, im)
+        match self.newton {
+            LinkNewton::Fe(nw) => nw.solve_complex(re, im),
+            LinkNewton::Cable {
+                system,
+                complex_gamma,
+                ..
+            } => {
+                let m = 2 * self.sys.n;
+                system.solve_complex(&mut re[..m], &mut im[..m]);
+                for (r, i) in re[m..].iter_mut().zip(&mut im[m..]) {
+                    let z = Complex::new(*r, *i) / *complex_gamma;
+                    (*r, *i) = (z.re, z.im);
+                }
+            }
+        }
     }
 }
 
 /// RADAU5 on the arm: the stepper and the arm's Newton linear algebra.
 pub(crate) struct Radau5Propagator {
     stepper: Radau5Stepper,
-    newton: ArmNewton,
+    newton: LinkNewton,
 }
 
 impl Radau5Propagator {
@@ -567,7 +653,7 @@ impl Radau5Propagator {
         y0: &[f64],
         t_end: f64,
     ) -> Result<Self, crate::integrate::IntegrateError> {
-        let mut newton = ArmNewton::new(&sys.eq);
+        let mut newton = LinkNewton::new(sys);
         let stepper = Radau5Stepper::new(
             options,
             &mut StiffArm {

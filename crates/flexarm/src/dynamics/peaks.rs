@@ -22,6 +22,29 @@
 //! spans is the run's extreme: ≥ every sampled value, and equal to the continuous one
 //! whenever the grid resolves the quantity's local maxima (the steppers' grid is each step
 //! quartered, the exact propagator's the samples and the phase ends).
+//!
+//! The exact propagator's tip deflection is searched with its derivatives instead
+//! ([`PeakSearch::span_with_tip`]): its rate x' at every grid point (a row of the phase's
+//! sampler, in every sample), its acceleration x'' wherever it is evaluated, and the
+//! phase's closed form as bounds ([`TipTerms`]: x = a polynomial of degree ≤ 2 + Σ terms
+//! of size ≤ a_j with n-th derivatives ≤ a_j|λ_j|ⁿ). An interval between grid points
+//! cannot hold a value above the largest so far, and is not searched, when the cubic
+//! Hermite interpolant H of the values and rates at its ends (its maximum in closed form)
+//! plus the bound Σ a_j min((|λ_j|h)⁴/384, 2 + |λ_j|h/4) on |x − H| stays below it, or
+//! when the Taylor bound from an end with known x'' (x within Σ a_j|λ_j|³ s³/6 of the
+//! parabola) does; the intervals with the highest bounds are searched first. An interval
+//! left is split at Newton's step on x' from an end (x'/x'', towards a maximum of |x|),
+//! else at H's maximum, else at its midpoint, and its parts are tested again, until every
+//! part is settled (up to a rise of 1e-15 of the maximum: the evaluations' own rounding is
+//! about 1e-14 of it). So the tip deflection's extreme is the continuous one, proven up to
+//! rounding, resolved grid or not (a safeguard — 40 halvings of an interval, one
+//! evaluation per grid point and 64 more per phase — would leave a lower bound); a maximum
+//! takes about three evaluations after the Hermite guess, against about fifteen for
+//! Brent's search. Measured on the undamped 10-s run: 91 evaluations in 49 intervals of
+//! the 5000 (whose ripple from the highest modes keeps the bound at 7 % of the peak at
+//! the 2-ms samples), instead of 214 Brent searches (about 3800 evaluations); the paper's
+//! run, 20 instead of two Brent searches. The root moment and the tip shear keep the grid
+//! search (their rates would need the jerk and the hub torque's rate).
 
 /// A grid maximum is refined when it is at least (1 − `MARGIN`) times the largest value so
 /// far: a continuous maximum cannot hide below a grid maximum further down than that
@@ -64,67 +87,352 @@ impl PeakSearch {
         for &(t, x) in grid {
             self.record(t, x);
         }
+        for k in 0..3 {
+            self.grid_maxima(k, grid, eval);
+        }
+    }
+
+    /// One span whose tip deflection (quantity 0) is a closed form bounded by `terms`:
+    /// `tip[i]` holds its rate at `grid[i]` and, where known, its acceleration; `eval(t)`
+    /// gives (x(t), its rate, its acceleration). The tip deflection's extreme is found by
+    /// [`Self::tip_maxima`], the two others as in [`Self::span`].
+    pub fn span_with_tip(
+        &mut self,
+        grid: &[(f64, [f64; 3])],
+        tip: &[(f64, Option<f64>)],
+        terms: &TipTerms,
+        eval: &mut dyn FnMut(f64) -> ([f64; 3], f64, f64),
+    ) {
+        debug_assert_eq!(grid.len(), tip.len());
+        for &(t, x) in grid {
+            self.record(t, x);
+        }
+        let nodes: Vec<Node> = grid
+            .iter()
+            .zip(tip)
+            .map(|(&(t, x), &(d, dd))| Node { t, x: x[0], d, dd })
+            .collect();
+        self.tip_maxima(&nodes, terms, eval);
+        let mut values = |t: f64| eval(t).0;
+        for k in 1..3 {
+            self.grid_maxima(k, grid, &mut values);
+        }
+    }
+
+    /// The refinement of quantity k's local grid maxima (module docs).
+    fn grid_maxima(
+        &mut self,
+        k: usize,
+        grid: &[(f64, [f64; 3])],
+        eval: &mut dyn FnMut(f64) -> [f64; 3],
+    ) {
         let m = grid.len();
         if m < 2 {
             return;
         }
-        for k in 0..3 {
-            for i in 0..m {
-                let a = grid[i].1[k].abs();
-                let left = (i > 0).then(|| grid[i - 1].1[k].abs());
-                let right = (i + 1 < m).then(|| grid[i + 1].1[k].abs());
-                // A plateau yields one candidate (strict on the left).
-                let is_max = left.is_none_or(|l| a > l) && right.is_none_or(|r| a >= r);
-                if !is_max || a == 0.0 || a < (1.0 - MARGIN) * self.value[k] {
+        for i in 0..m {
+            let a = grid[i].1[k].abs();
+            let left = (i > 0).then(|| grid[i - 1].1[k].abs());
+            let right = (i + 1 < m).then(|| grid[i + 1].1[k].abs());
+            // A plateau yields one candidate (strict on the left).
+            let is_max = left.is_none_or(|l| a > l) && right.is_none_or(|r| a >= r);
+            if !is_max || a == 0.0 || a < (1.0 - MARGIN) * self.value[k] {
+                continue;
+            }
+            // Between its neighbours a resolved maximum exceeds the grid value by at
+            // most the parabola's (r − l)²/(8(2a − l − r)) ≤ (2a − l − r)/8; with
+            // eight times that margin, a maximum that cannot reach the largest value
+            // so far is not refined (in a steady oscillation almost none is).
+            // A grid that does not resolve the oscillation there (2a − l − r > a: fewer
+            // than about six grid points per period, e.g. the high modes' content of
+            // the tip shear between the exact propagator's samples) brackets no single
+            // maximum; refining it would cost a search per sample and find some local
+            // maximum, no better bound. The grid values stand for it.
+            if let (Some(l), Some(r)) = (left, right)
+                && (a + (2.0 * a - l - r) < self.value[k] || 2.0 * a - l - r > a)
+            {
+                continue;
+            }
+            let ta = grid[i.saturating_sub(1)].0;
+            let tb = grid[(i + 1).min(m - 1)].0;
+            if tb <= ta {
+                continue;
+            }
+            // An end of the span holds a maximum inside only if |x| grows into the
+            // span from it (probed a millionth of the bracket inside); otherwise the
+            // end value itself is the largest near it (and the neighbouring span sees
+            // the other side). So a monotone growth costs one probe, not a search.
+            if i == 0 || i + 1 == m {
+                let eps = 1e-6 * (tb - ta);
+                let t = if i == 0 { ta + eps } else { tb - eps };
+                let x = eval(t);
+                self.record(t, x);
+                if x[k].abs() <= a {
                     continue;
                 }
-                // Between its neighbours a resolved maximum exceeds the grid value by at
-                // most the parabola's (r − l)²/(8(2a − l − r)) ≤ (2a − l − r)/8; with
-                // eight times that margin, a maximum that cannot reach the largest value
-                // so far is not refined (in a steady oscillation almost none is).
-                // A grid that does not resolve the oscillation there (2a − l − r > a: fewer
-                // than about six grid points per period, e.g. the high modes' content of
-                // the tip shear between the exact propagator's samples) brackets no single
-                // maximum; refining it would cost a search per sample and find some local
-                // maximum, no better bound. The grid values stand for it.
-                if let (Some(l), Some(r)) = (left, right)
-                    && (a + (2.0 * a - l - r) < self.value[k] || 2.0 * a - l - r > a)
-                {
-                    continue;
-                }
-                let ta = grid[i.saturating_sub(1)].0;
-                let tb = grid[(i + 1).min(m - 1)].0;
-                if tb <= ta {
-                    continue;
-                }
-                // An end of the span holds a maximum inside only if |x| grows into the
-                // span from it (probed a millionth of the bracket inside); otherwise the
-                // end value itself is the largest near it (and the neighbouring span sees
-                // the other side). So a monotone growth costs one probe, not a search.
-                if i == 0 || i + 1 == m {
-                    let eps = 1e-6 * (tb - ta);
-                    let t = if i == 0 { ta + eps } else { tb - eps };
+            }
+            // Every evaluation is a value of the motion: all of them count.
+            let mut seen = *self;
+            maximize(
+                &mut |t| {
                     let x = eval(t);
-                    self.record(t, x);
-                    if x[k].abs() <= a {
-                        continue;
-                    }
+                    seen.record(t, x);
+                    x[k].abs()
+                },
+                ta,
+                tb,
+            );
+            *self = seen;
+        }
+    }
+
+    /// The tip deflection's maximum over a span where it is a closed form bounded by
+    /// `terms` (module docs): every interval between grid nodes whose Hermite bound can
+    /// exceed the largest value so far is refined, the highest bound first.
+    fn tip_maxima(
+        &mut self,
+        nodes: &[Node],
+        terms: &TipTerms,
+        eval: &mut dyn FnMut(f64) -> ([f64; 3], f64, f64),
+    ) {
+        let widest = nodes
+            .windows(2)
+            .map(|p| p[1].t - p[0].t)
+            .fold(0.0, f64::max);
+        let error = terms.hermite_error(widest);
+        let mut open: Vec<(f64, usize)> = nodes
+            .windows(2)
+            .enumerate()
+            .filter_map(|(i, p)| {
+                let (l, r) = (&p[0], &p[1]);
+                // First the cruder |H| ≤ max(|x_l|, |x_r|) + h max(|x'_l|, |x'_r|)/4.
+                let crude = (l.x.abs().max(r.x.abs())
+                    + 0.25 * (r.t - l.t) * l.d.abs().max(r.d.abs()))
+                    * (1.0 + 1e-14);
+                if crude + error <= self.value[0] {
+                    return None;
                 }
-                // Every evaluation is a value of the motion: all of them count.
-                let mut seen = *self;
-                maximize(
-                    &mut |t| {
-                        let x = eval(t);
-                        seen.record(t, x);
-                        x[k].abs()
-                    },
-                    ta,
-                    tb,
-                );
-                *self = seen;
+                let b = hermite_max(l, r).0 + error;
+                (b > self.value[0]).then_some((b, i))
+            })
+            .collect();
+        open.sort_by(|p, q| q.0.total_cmp(&p.0));
+        let mut budget = TIP_BUDGET + nodes.len();
+        for (b, i) in open {
+            if b <= self.value[0] {
+                break;
+            }
+            self.tip_interval(nodes[i], nodes[i + 1], terms, eval, 0, &mut budget);
+        }
+    }
+
+    /// Refines the tip deflection's maximum on [l, r]: done when no value there can exceed
+    /// the largest so far (by more than [`SLACK`]) — by the interval's Hermite bound, or by
+    /// the Taylor bound from an end where the acceleration is known
+    /// ([`taylor_stays_below`]); otherwise x is evaluated at the Newton step of x' from an
+    /// end (towards a maximum of |x|), else at the Hermite interpolant's maximum (the
+    /// midpoint when that is an end), and both parts are refined.
+    fn tip_interval(
+        &mut self,
+        l: Node,
+        r: Node,
+        terms: &TipTerms,
+        eval: &mut dyn FnMut(f64) -> ([f64; 3], f64, f64),
+        depth: usize,
+        budget: &mut usize,
+    ) {
+        let h = r.t - l.t;
+        if h <= 0.0 {
+            return;
+        }
+        let (top, u) = hermite_max(&l, &r);
+        let best = self.value[0];
+        if top + terms.hermite_error(h) <= best {
+            return;
+        }
+        let bound = best * (1.0 + SLACK);
+        let below = |x: f64, d: f64, c: Option<f64>| {
+            c.is_some_and(|c| taylor_stays_below(x, d, c, terms.third, h, bound))
+        };
+        if below(l.x, l.d, l.dd) || below(r.x, -r.d, r.dd) {
+            return;
+        }
+        if depth >= TIP_DEPTH || *budget == 0 {
+            return;
+        }
+        *budget -= 1;
+        let tol = TIME_TOL * h;
+        let inside = |t: f64| t > l.t + tol && t < r.t - tol;
+        // Newton's step on x' from an end whose |x| is concave there (x x'' < 0), the one
+        // nearer its root first.
+        let newton = |n: &Node| {
+            n.dd.filter(|&c| n.x * c < 0.0)
+                .map(|c| n.t - n.d / c)
+                .filter(|&t| inside(t))
+        };
+        let t = match (newton(&l), newton(&r)) {
+            (Some(a), Some(b)) => {
+                if (a - l.t).abs() <= (r.t - b).abs() {
+                    a
+                } else {
+                    b
+                }
+            }
+            (Some(a), None) | (None, Some(a)) => a,
+            (None, None) => {
+                let t = l.t + u * h;
+                if inside(t) { t } else { l.t + 0.5 * h }
+            }
+        };
+        if t <= l.t || t >= r.t {
+            return;
+        }
+        let (x, d, dd) = eval(t);
+        self.record(t, x);
+        let p = Node {
+            t,
+            x: x[0],
+            d,
+            dd: Some(dd),
+        };
+        // The part that may rise higher first: its maximum may settle the other.
+        let rise = |a: &Node, b: &Node| hermite_max(a, b).0 + terms.hermite_error(b.t - a.t);
+        let parts = if rise(&l, &p) >= rise(&p, &r) {
+            [(l, p), (p, r)]
+        } else {
+            [(p, r), (l, p)]
+        };
+        for (a, b) in parts {
+            self.tip_interval(a, b, terms, eval, depth + 1, budget);
+        }
+    }
+}
+
+/// Relative excess over the largest value so far that the tip deflection's search leaves
+/// unrefined: a maximum is located until the parabola of its Taylor bound rises less than
+/// this above the value found (the evaluations' own rounding is about 1e-14 of it).
+const SLACK: f64 = 1e-15;
+
+/// Halvings of a grid interval in the tip deflection's search (a safeguard; a search
+/// takes about three evaluations).
+const TIP_DEPTH: usize = 40;
+
+/// Evaluations of a span's tip deflection search beyond one per grid node (a safeguard:
+/// a quantity that the grid does not resolve keeps its grid and refined values, a lower
+/// bound).
+const TIP_BUDGET: usize = 64;
+
+/// The tip deflection at a grid node: time, value, rate and (where evaluated) acceleration.
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    t: f64,
+    x: f64,
+    d: f64,
+    dd: Option<f64>,
+}
+
+/// The tip deflection's closed form on a span as bounds: (a_j, |λ_j|) for each term, its
+/// n-th derivative at most a_j |λ_j|ⁿ on the span; the polynomial part is of degree ≤ 2.
+#[derive(Debug, Clone)]
+pub(crate) struct TipTerms {
+    terms: Vec<(f64, f64)>,
+    /// Σ a_j |λ_j|³ ≥ |x'''| on the span.
+    third: f64,
+}
+
+impl TipTerms {
+    pub fn new(terms: Vec<(f64, f64)>) -> Self {
+        let third = terms.iter().map(|&(a, l)| a * l * l * l).sum::<f64>() * (1.0 + 1e-12);
+        TipTerms { terms, third }
+    }
+
+    /// A bound on |x − H| over an interval of width h, H the cubic Hermite interpolant of
+    /// x and x' at its ends: term by term the smaller of |f''''| h⁴/384 and
+    /// |f| + |H[f]| ≤ a(2 + |λ|h/4); the polynomial part is interpolated exactly.
+    fn hermite_error(&self, h: f64) -> f64 {
+        let e: f64 = self
+            .terms
+            .iter()
+            .map(|&(a, l)| {
+                let z = l * h;
+                a * (z * z * z * z / 384.0).min(2.0 + 0.25 * z)
+            })
+            .sum();
+        // Rounding of the sums and of the interpolant.
+        e * (1.0 + 1e-12)
+    }
+}
+
+/// max |H| over [l.t, r.t] of the cubic Hermite interpolant H of the values and rates at
+/// l and r (rounding included), and the fraction u ∈ [0, 1] of the interval where taken.
+fn hermite_max(l: &Node, r: &Node) -> (f64, f64) {
+    let h = r.t - l.t;
+    // H(u) = c0 + c1 u + c2 u² + c3 u³.
+    let (c0, c1) = (l.x, h * l.d);
+    let c2 = 3.0 * (r.x - l.x) - h * (2.0 * l.d + r.d);
+    let c3 = 2.0 * (l.x - r.x) + h * (l.d + r.d);
+    let at = |u: f64| (c0 + u * (c1 + u * (c2 + u * c3))).abs();
+    let mut best = if l.x.abs() >= r.x.abs() {
+        (l.x.abs(), 0.0)
+    } else {
+        (r.x.abs(), 1.0)
+    };
+    // H'(u) = c1 + 2 c2 u + 3 c3 u².
+    let (qa, qb, qc) = (3.0 * c3, 2.0 * c2, c1);
+    let mut consider = |u: f64| {
+        if u > 0.0 && u < 1.0 {
+            let v = at(u);
+            if v > best.0 {
+                best = (v, u);
+            }
+        }
+    };
+    quadratic_roots(qa, qb, qc, &mut consider);
+    let round = 8.0 * f64::EPSILON * (c0.abs() + c1.abs() + c2.abs() + c3.abs());
+    (best.0 + round, best.1)
+}
+
+/// Calls `f` with each real root of qa s² + qb s + qc (the critical points of a cubic),
+/// in the cancellation-free form q = −(qb + sign(qb)√disc)/2, roots q/qa and qc/q.
+fn quadratic_roots(qa: f64, qb: f64, qc: f64, f: &mut dyn FnMut(f64)) {
+    if qa == 0.0 {
+        if qb != 0.0 {
+            f(-qc / qb);
+        }
+    } else {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let q = -0.5 * (qb + qb.signum() * disc.sqrt());
+            f(q / qa);
+            if q != 0.0 {
+                f(qc / q);
             }
         }
     }
+}
+
+/// Whether |y(s)| ≤ `bound` for s ∈ [0, h], given y(0) = y0, y'(0) = d0, y''(0) = c and
+/// |y'''| ≤ m3: by Taylor, y(s) lies within m3 s³/6 of the parabola y0 + d0 s + c s²/2,
+/// so both cubics y0 + d0 s + c s²/2 ± m3 s³/6 must stay within ±`bound`.
+fn taylor_stays_below(y0: f64, d0: f64, c: f64, m3: f64, h: f64, bound: f64) -> bool {
+    let r = m3 / 6.0;
+    cubic_max([y0, d0, 0.5 * c, r], h) <= bound && cubic_max([-y0, -d0, -0.5 * c, r], h) <= bound
+}
+
+/// max over s ∈ [0, h] of p0 + p1 s + p2 s² + p3 s³ (with the rounding of its terms).
+fn cubic_max(p: [f64; 4], h: f64) -> f64 {
+    let at = |s: f64| p[0] + s * (p[1] + s * (p[2] + s * p[3]));
+    let mut m = at(0.0).max(at(h));
+    // p' = p1 + 2 p2 s + 3 p3 s².
+    let (qa, qb, qc) = (3.0 * p[3], 2.0 * p[2], p[1]);
+    let mut consider = |s: f64| {
+        if s > 0.0 && s < h {
+            m = m.max(at(s));
+        }
+    };
+    quadratic_roots(qa, qb, qc, &mut consider);
+    let size = p[0].abs() + h * (p[1].abs() + h * (p[2].abs() + h * p[3].abs()));
+    m + 4.0 * f64::EPSILON * size
 }
 
 /// The maximum of f on [a, b] for a unimodal f: Brent's method (golden section with
@@ -285,6 +593,87 @@ mod tests {
             (phase - 0.5 * std::f64::consts::PI).abs() < 1e-6,
             "{}",
             p.time[0]
+        );
+    }
+
+    /// x(t) = Σ a_j cos(ω_j t + φ_j) with its rate and acceleration.
+    fn cosines(modes: &[(f64, f64, f64)], t: f64) -> (f64, f64, f64) {
+        modes.iter().fold((0.0, 0.0, 0.0), |(x, d, c), &(a, w, p)| {
+            let (s, co) = (w * t + p).sin_cos();
+            (x + a * co, d - a * w * s, c - a * w * w * co)
+        })
+    }
+
+    #[test]
+    fn the_tip_search_proves_the_maximum_between_the_samples() {
+        // Two beating modes resolved by the 2-ms grid and a small one that is not
+        // (ω h = 10): the maximum is the continuous one, found in a few evaluations.
+        let modes = [
+            (1.0, 2.0 * std::f64::consts::PI * 3.1, 0.3),
+            (0.7, 2.0 * std::f64::consts::PI * 3.3, 1.1),
+            (0.004, 5000.0, 0.2),
+        ];
+        let terms = TipTerms::new(modes.iter().map(|&(a, w, _)| (a, w)).collect());
+        let h = 0.002;
+        let grid: Vec<(f64, [f64; 3])> = (0..=1000)
+            .map(|i| {
+                let t = i as f64 * h;
+                (t, [cosines(&modes, t).0, 0.0, 0.0])
+            })
+            .collect();
+        let tip: Vec<(f64, Option<f64>)> = grid
+            .iter()
+            .map(|&(t, _)| (cosines(&modes, t).1, None))
+            .collect();
+        let mut count = 0;
+        let mut p = PeakSearch::default();
+        p.span_with_tip(&grid, &tip, &terms, &mut |t| {
+            count += 1;
+            let (x, d, c) = cosines(&modes, t);
+            ([x, 0.0, 0.0], d, c)
+        });
+        // A sampling 1e-6 s apart: within Σ a ω²δ²/8 < 2e-8 of the true maximum.
+        let dense = (0..=2_000_000)
+            .map(|i| cosines(&modes, i as f64 * 1e-6).0.abs())
+            .fold(0.0, f64::max);
+        let sampled = grid.iter().map(|g| g.1[0].abs()).fold(0.0, f64::max);
+        assert!(
+            dense - sampled > 1e-3,
+            "the grid misses the peak: {sampled} {dense}"
+        );
+        assert!(
+            p.value[0] >= dense - 1e-15 && p.value[0] - dense < 2e-8,
+            "{} vs {dense}",
+            p.value[0]
+        );
+        assert!(count < 40, "{count} evaluations");
+    }
+
+    #[test]
+    fn the_taylor_bound_holds_a_cubic_in_its_band() {
+        // y = 1 − s²/2 + s³ (y''' = 6): within the band, not below it for a lower bound.
+        assert!(taylor_stays_below(1.0, 0.0, -1.0, 6.0, 0.4, 1.0 + 1e-14));
+        assert!(!taylor_stays_below(1.0, 0.0, -1.0, 6.0, 0.6, 1.0 + 1e-14));
+        // A rate pointing up cannot be held below the start value.
+        assert!(!taylor_stays_below(1.0, 1e-3, -1.0, 6.0, 0.1, 1.0));
+        let (m, u) = hermite_max(
+            &Node {
+                t: 0.0,
+                x: 0.0,
+                d: 1.0,
+                dd: None,
+            },
+            &Node {
+                t: 2.0,
+                x: 0.0,
+                d: -1.0,
+                dd: None,
+            },
+        );
+        // H = u(1 − u)·2h·1 on the unit interval: 0.5 at u = 1/2.
+        assert!(
+            (m - 0.5).abs() < 1e-14 && (u - 0.5).abs() < 1e-14,
+            "{m} {u}"
         );
     }
 }

@@ -274,12 +274,9 @@ impl FiniteMotion {
     /// control, and a free hub.
     pub fn exact_unsupported(&self) -> Option<String> {
         if self.settings.model != Model::Linear {
-            let name = match self.settings.model {
-                Model::Paper => "paper",
-                _ => "stiffened",
-            };
             return Some(format!(
-                "model = \"{name}\" has a configuration-dependent mass matrix (its equations are not linear); use model = \"linear\" or an explicit integrator"
+                "model = \"{}\" has a configuration-dependent mass matrix (its equations are not linear); use model = \"linear\" or an explicit integrator",
+                self.settings.model.name()
             ));
         }
         if self.hub != HubMotion::Free {

@@ -18,14 +18,17 @@
 //! never has to grind through a discontinuity of the right-hand side. A prescribed hub
 //! motion restarts at its switch time (end of the spin-up).
 
+use super::cable::{CableEquations, CableError, CableOptions};
 use super::equations::{ArmEquations, Hub, HubResult, Model};
 use super::exact::{ExactError, ExactPropagator};
 use super::newton::Radau5Propagator;
-use super::peaks::{MARGIN, PeakSearch};
+use super::peaks::{MARGIN, PeakSearch, TipTerms};
 use super::settings::{Control, FiniteMotion, HubMotion, InitialState, Propagation};
 use crate::beam::BandedError;
 use crate::friction::{Friction, JointMode};
-use crate::impulse::{Contact, ImpulseError, ImpulseProblem, Outcome, solve_continuous, solve_fe};
+use crate::impulse::{
+    Contact, ImpulseError, ImpulseProblem, Outcome, solve_cable_event, solve_continuous, solve_fe,
+};
 use crate::integrate::{
     Direction, IntegrateError, Method, OdeSystem, Options, Radau5Options, SampleClock, Stats,
     Stepper, Stop,
@@ -44,6 +47,10 @@ use thiserror::Error;
 /// follows the light hub's fast oscillation against the heavy tip: 1.2 M steps for 10 s at
 /// 1e3 kg.)
 pub const MAX_TIP_MASS_RATIO: f64 = 1e8;
+
+/// Shortest wall time between two progress reports inside a phase, s (a report follows
+/// every phase as well).
+pub const PROGRESS_INTERVAL: f64 = 0.1;
 
 /// Largest number of joint-mode switches in one run before it is declared chattering.
 pub const MAX_SWITCHES: usize = 1_000_000;
@@ -154,6 +161,14 @@ pub(crate) trait Propagator {
     fn phase_outputs(&mut self, _sys: &ArmSystem, _t: f64) -> Option<ArmOutputs> {
         None
     }
+    /// The tip deflection of that phase on [t0, t1] as a closed form's terms: (a_j, |λ_j|)
+    /// with q6 = (a polynomial of degree ≤ 2) + Σ (a term of size ≤ a_j whose n-th
+    /// derivative is ≤ a_j |λ_j|ⁿ on [t0, t1]), and tip_rate, tip_acceleration its first two
+    /// derivatives: the extremes search's bounds (`dynamics::peaks::TipTerms`). None where
+    /// [`phase_outputs`](Self::phase_outputs) is None.
+    fn phase_tip_terms(&self, _t0: f64, _t1: f64) -> Option<Vec<(f64, f64)>> {
+        None
+    }
     /// The steps the next [`advance`](Self::advance) may take (the rest of the run's
     /// `simulation.max_steps`); a no-op for the exact propagator, which does not step.
     fn set_step_budget(&mut self, _steps: u64) {}
@@ -183,7 +198,10 @@ pub(crate) struct ArmOutputs {
     pub tip_rate: f64,
     /// Joint acceleration q̈1, rad/s², and the tip's d̈ (rotating frame), m/s².
     pub joint_acceleration: f64,
+    /// (For the geometrically exact link: the tip's inertial acceleration along e⊥(q1).)
     pub tip_acceleration: f64,
+    /// The tip's coordinate along the hub axis, m: the link length for the FE models.
+    pub tip_axial: f64,
     /// Kinetic energy of the arm, J; strain energy, J; p1, kg m²/s.
     pub kinetic_energy: f64,
     pub strain_energy: f64,
@@ -450,9 +468,19 @@ pub(crate) enum Joint {
 }
 
 /// The arm as an ODE system.
+///
+/// The link is the FE model `eq` (`linear`, `paper`, `stiffened`), or, for
+/// `geometrically_exact`, the cable `cable` (`eq` is then its linearization, the `linear`
+/// FE model on the same mesh, kept for the mesh and the arm's constants). Its coordinates
+/// are those of the link in use: (q1, d) for the FE models, the cable's
+/// p = (λ, q1, r_1, r'_1, …) otherwise; the hub angle is entry `joint_index` of them.
 #[derive(Clone)]
 pub(crate) struct ArmSystem {
     pub(crate) eq: ArmEquations,
+    pub(crate) cable: Option<CableEquations>,
+    /// Index of the hub angle q1 among the link's coordinates (0 FE, 1 cable).
+    pub(crate) joint_index: usize,
+    /// Number of the link's coordinates.
     pub(crate) n: usize,
     pub(crate) friction: Option<Friction>,
     pub(crate) control: Option<Control>,
@@ -481,6 +509,8 @@ impl ArmSystem {
         let n = eq.dofs();
         Self {
             eq,
+            cable: None,
+            joint_index: 0,
             n,
             friction,
             control,
@@ -490,15 +520,64 @@ impl ArmSystem {
         }
     }
 
+    /// The same arm with the geometrically exact link `cable` in place of the FE one.
+    pub(crate) fn with_cable(mut self, cable: CableEquations) -> Self {
+        self.n = cable.dofs();
+        self.joint_index = 1;
+        self.acc = vec![0.0; self.n];
+        self.cable = Some(cable);
+        self
+    }
+
     fn control_torque(&self, q1: f64, q1dot: f64) -> f64 {
         self.control.map_or(0.0, |c| c.torque(q1, q1dot))
+    }
+
+    /// The joint rate q̇1 in a state y, rad/s.
+    pub(crate) fn joint_rate(&self, y: &[f64]) -> f64 {
+        y[self.n + self.joint_index]
+    }
+
+    /// Kinetic energy of the arm at (q, v), J.
+    pub(crate) fn kinetic_energy(&mut self, q: &[f64], v: &[f64]) -> f64 {
+        match &self.cable {
+            Some(c) => c.kinetic_energy(q, v),
+            None => self.eq.kinetic_energy(q, v),
+        }
+    }
+
+    /// Strain energy of the link at q, J.
+    pub(crate) fn strain_energy(&mut self, q: &[f64]) -> f64 {
+        match &self.cable {
+            Some(c) => c.strain_energy(q),
+            None => self.eq.strain_energy(q),
+        }
+    }
+
+    /// Angular momentum of the arm about the joint at (q, v), kg m²/s.
+    pub(crate) fn angular_momentum(&mut self, q: &[f64], v: &[f64]) -> f64 {
+        match &self.cable {
+            Some(c) => c.angular_momentum(q, v),
+            None => self.eq.angular_momentum(q, v),
+        }
+    }
+
+    /// Brings the joint rate to zero with a hub impulse (the stick reset); returns the
+    /// impulse, N m s.
+    fn hub_velocity_reset(&mut self, q: &[f64], v: &mut [f64]) -> f64 {
+        match &self.cable {
+            // Lengths match by construction (the state is the cable's).
+            Some(c) => c.hub_velocity_reset(q, v, 0.0).unwrap_or(0.0),
+            None => self.eq.hub_velocity_reset(q, v, 0.0),
+        }
     }
 
     /// Accelerations into `self.acc` and the torques, in joint mode `joint`.
     fn evaluate(&mut self, t: f64, y: &[f64], joint: Joint) -> Evaluation {
         let n = self.n;
         let (q, v) = (&y[..n], &y[n..2 * n]);
-        let motor = self.control_torque(q[0], v[0]);
+        let j = self.joint_index;
+        let motor = self.control_torque(q[j], v[j]);
         let (hub, slip) = match joint {
             Joint::Free => (Hub::Torque(motor), 0.0),
             Joint::Driven => {
@@ -507,11 +586,14 @@ impl ArmSystem {
             }
             Joint::Friction(JointMode::Stick) => (Hub::Acceleration(0.0), 0.0),
             Joint::Friction(JointMode::Slip(s)) => {
-                let f = self.friction.map_or(0.0, |f| f.slip_torque(s, v[0]));
+                let f = self.friction.map_or(0.0, |f| f.slip_torque(s, v[j]));
                 (Hub::Torque(motor + f), f)
             }
         };
-        let result = self.eq.accelerations(q, v, hub, &mut self.acc);
+        let result = match &mut self.cable {
+            Some(c) => c.accelerations(q, v, hub, &mut self.acc),
+            None => self.eq.accelerations(q, v, hub, &mut self.acc),
+        };
         let (friction, motor) = match joint {
             Joint::Driven => (0.0, result.torque),
             Joint::Friction(JointMode::Stick) => (result.torque - motor, motor),
@@ -541,7 +623,7 @@ impl OdeSystem for ArmSystem {
         let e = self.evaluate(t, y, self.joint);
         dydt[..n].copy_from_slice(&y[n..2 * n]);
         dydt[n..2 * n].copy_from_slice(&self.acc);
-        let q1dot = y[n];
+        let q1dot = self.joint_rate(y);
         dydt[2 * n] = e.result.torque * q1dot - e.result.damping_power;
         dydt[2 * n + 1] = e.result.torque;
     }
@@ -552,7 +634,7 @@ impl OdeSystem for ArmSystem {
 
     fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
         g.fill(1.0);
-        let q1dot = y[self.n];
+        let q1dot = self.joint_rate(y);
         match (self.joint, self.friction) {
             (Joint::Friction(JointMode::Slip(s)), Some(f)) => {
                 g[0] = s as f64 * q1dot - f.stick_band;
@@ -656,6 +738,50 @@ fn start(
     })
 }
 
+/// The geometrically exact link after the event and its state (p, ṗ) at t = 0⁺. With
+/// `initial_state = "finite_element"` the event is solved on the cable itself, at the
+/// pre-event configuration ([`solve_cable_event`]; `st.outcome` becomes its outcome);
+/// otherwise the FE velocities of `st` (continuous or projected) are mapped to the cable
+/// ([`CableEquations::state_from_linear`], exact at the straight configuration). A driven
+/// hub takes its prescribed rate through a hub impulse.
+fn cable_start(
+    problem: &ImpulseProblem,
+    elements: usize,
+    motion: &FiniteMotion,
+    q: &[f64],
+    st: &mut Start,
+) -> Result<(CableEquations, Vec<f64>, Vec<f64>), SimulationError> {
+    let options = CableOptions {
+        axial_rigidity: None,
+        damping: motion.damping,
+    };
+    let link =
+        |e: CableError| SimulationError::Unsupported(format!("geometrically exact link: {e}"));
+    let cable = CableEquations::new(&problem.arm, st.tip_mass, elements, options).map_err(link)?;
+    let (p, mut pv) = match motion.settings.initial_state {
+        InitialState::FiniteElement => {
+            let before = CableEquations::new(&problem.arm, problem.arm.tip_mass, elements, options)
+                .map_err(link)?;
+            let s = solve_cable_event(&motion.event_problem(problem), &before)?;
+            st.outcome = s.outcome;
+            if let Some((m, _, _)) = st.object {
+                st.object = Some((
+                    m,
+                    cable.tip_position(&s.positions),
+                    st.outcome.object_velocity,
+                ));
+            }
+            (s.positions, s.velocities)
+        }
+        _ => cable.state_from_linear(q, &st.velocities).map_err(link)?,
+    };
+    if let Some((_, rate, _)) = motion.hub.prescribed(0.0) {
+        // (A no-op when the rate already holds: the impulse is then zero.)
+        cable.hub_velocity_reset(&p, &mut pv, rate).map_err(link)?;
+    }
+    Ok((cable, p, pv))
+}
+
 /// Per-component absolute tolerances of the state y = (q, v, W, A) for the integrators'
 /// error norms, from the user's `atol` (m for deflections, rad for the joint angle, and
 /// per second for the rates).
@@ -668,10 +794,16 @@ fn start(
 /// and put the step-size control at the mercy of rounding on fine meshes (measured with
 /// RADAU5, `stiffened`, 100 elements: 9.2 k steps with atol for every entry, 6.2 k with
 /// atol/h for the slopes, the same switches and final angle to 1e-9 rad). The joint angle,
-/// the deflections, the quadratures W, A keep atol.
-pub(crate) fn state_tolerances(eq: &ArmEquations, atol: f64, dim: usize) -> Vec<f64> {
-    let n = eq.dofs();
-    let slope = atol / eq.mesh().h();
+/// the deflections, the quadratures W, A keep atol. The geometrically exact link's
+/// coordinates likewise ([`CableEquations::state_tolerances`]).
+pub(crate) fn state_tolerances(sys: &ArmSystem, atol: f64, dim: usize) -> Vec<f64> {
+    if let Some(c) = &sys.cable {
+        let mut tol = c.state_tolerances(atol);
+        tol.resize(dim, atol);
+        return tol;
+    }
+    let n = sys.n;
+    let slope = atol / sys.eq.mesh().h();
     (0..dim)
         .map(|i| {
             // Index within q or v; slopes are the even entries from 2 on (Mesh layout).
@@ -725,7 +857,9 @@ fn equations_for(
 }
 
 /// Runs the finite motion of `problem` with `elements` elements and the `motion`
-/// settings. `progress` is called with the time reached (s) as the run advances.
+/// settings. `progress` is called with the time reached (s) as the run advances: after
+/// every phase (joint-mode switch) and, within one, at most every [`PROGRESS_INTERVAL`]
+/// of wall time (a caller may unwind out of it to stop the run; nothing is left behind).
 /// An integration failure does not lose the samples computed so far: it is reported in
 /// `summary.failure`.
 pub fn simulate(
@@ -736,8 +870,7 @@ pub fn simulate(
 ) -> Result<SimulationRun, SimulationError> {
     let settings = motion.settings;
     let (mut eq, q) = equations_for(problem, elements, motion)?;
-    let st = start(problem, motion, &mut eq, &q)?;
-    let n = eq.dofs();
+    let mut st = start(problem, motion, &mut eq, &q)?;
     let joint = if motion.hub != HubMotion::Free {
         Joint::Driven
     } else if motion.friction.is_some() {
@@ -746,11 +879,20 @@ pub fn simulate(
         Joint::Free
     };
     let mut sys = ArmSystem::new(eq, motion.friction, motion.control, motion.hub, joint);
+    let (q, v) = match settings.model {
+        Model::GeometricallyExact => {
+            let (cable, p, pv) = cable_start(problem, elements, motion, &q, &mut st)?;
+            sys = sys.with_cable(cable);
+            (p, pv)
+        }
+        _ => (q, std::mem::take(&mut st.velocities)),
+    };
+    let n = sys.n;
 
     // y0 = (q, v, W = 0, A = 0).
     let mut y = vec![0.0; 2 * n + 2];
     y[..n].copy_from_slice(&q);
-    y[n..2 * n].copy_from_slice(&st.velocities);
+    y[n..2 * n].copy_from_slice(&v);
 
     let mut resets = 0usize;
     let mut reset_total = 0.0;
@@ -759,7 +901,7 @@ pub fn simulate(
 
     // Initial joint mode.
     if let (Joint::Friction(_), Some(f)) = (sys.joint, motion.friction) {
-        if y[n].abs() < f.stick_band {
+        if sys.joint_rate(&y).abs() < f.stick_band {
             let (i, _) = reset_hub(&mut sys, &mut y);
             if i != 0.0 {
                 resets += 1;
@@ -768,7 +910,7 @@ pub fn simulate(
             let hold = sys.holding_torque(0.0, &y);
             sys.joint = Joint::Friction(f.mode_for(0.0, hold));
         } else {
-            sys.joint = Joint::Friction(f.mode_for(y[n], 0.0));
+            sys.joint = Joint::Friction(f.mode_for(sys.joint_rate(&y), 0.0));
         }
         if sys.joint == Joint::Friction(JointMode::Stick) {
             settle = Some(0.0);
@@ -787,7 +929,7 @@ pub fn simulate(
             let options = Options {
                 max_step: settings.max_step,
                 max_steps: settings.max_steps,
-                atol_vec: Some(state_tolerances(&sys.eq, settings.atol, y.len())),
+                atol_vec: Some(state_tolerances(&sys, settings.atol, y.len())),
                 ..match method {
                     Method::Dopri5 => Options::dopri5(settings.rtol, settings.atol),
                     Method::Dop853 => Options::dop853(settings.rtol, settings.atol),
@@ -799,7 +941,7 @@ pub fn simulate(
             Radau5Options {
                 max_step: settings.max_step,
                 max_steps: settings.max_steps,
-                atol_vec: Some(state_tolerances(&sys.eq, settings.atol, y.len())),
+                atol_vec: Some(state_tolerances(&sys, settings.atol, y.len())),
                 ..Radau5Options::new(settings.rtol, settings.atol)
             },
             &mut sys,
@@ -832,6 +974,7 @@ pub fn simulate(
     let mut probe_y = vec![0.0; dim];
     // The smallest hub inertia ratio at a sample, and its time (the nonlinear models).
     let mut lowest_inertia_ratio = (1.0f64, 0.0f64);
+    let mut last_progress = Instant::now();
 
     loop {
         raw.clear();
@@ -840,14 +983,24 @@ pub fn simulate(
         propagator.set_step_budget(settings.max_steps.saturating_sub(propagator.stats().steps));
         let phase_start = propagator.time();
         let first_sample = samples.len();
-        let stop = propagator.advance(&mut sys, &mut clock, &mut |t, e| match e {
-            Emitted::State(yy) => {
-                raw.push((t, None));
-                raw_y.extend_from_slice(yy);
+        let mut emitted = 0u32;
+        let stop = propagator.advance(&mut sys, &mut clock, &mut |t, e| {
+            // Progress inside a phase too (a long run may have one), at most every
+            // PROGRESS_INTERVAL of wall time: where a caller can also stop the run.
+            emitted = emitted.wrapping_add(1);
+            if emitted % 64 == 0 && last_progress.elapsed().as_secs_f64() >= PROGRESS_INTERVAL {
+                last_progress = Instant::now();
+                progress(t);
             }
-            Emitted::Outputs(o) => raw.push((t, Some(o))),
-            Emitted::Step { end, dense } => {
-                step_peaks(&mut peaks, &mut probe, &mut probe_y, t, end, dense);
+            match e {
+                Emitted::State(yy) => {
+                    raw.push((t, None));
+                    raw_y.extend_from_slice(yy);
+                }
+                Emitted::Outputs(o) => raw.push((t, Some(o))),
+                Emitted::Step { end, dense } => {
+                    step_peaks(&mut peaks, &mut probe, &mut probe_y, t, end, dense);
+                }
             }
         });
         let mut states = raw_y.chunks_exact(dim);
@@ -861,7 +1014,11 @@ pub fn simulate(
                 Some(o) => o,
                 None => {
                     let y = states.next().expect("one state per sample");
-                    let ratio = sys.eq.hub_inertia_ratio(&y[..n]);
+                    let ratio = if sys.cable.is_some() {
+                        1.0
+                    } else {
+                        sys.eq.hub_inertia_ratio(&y[..n])
+                    };
                     if ratio < lowest_inertia_ratio.0 || ratio.is_nan() {
                         lowest_inertia_ratio = (ratio, t);
                     }
@@ -949,6 +1106,34 @@ pub fn simulate(
             }
         }
     }
+    // A nonlinear FE model that stops where its hub inertia term has collapsed stopped
+    // because of it (its mass matrix is near-singular or indefinite there): say so.
+    if let Some(f) = failure.as_mut() {
+        if sys.cable.is_none() && settings.model != Model::Linear {
+            let y = propagator.state();
+            let ratio = sys.eq.hub_inertia_ratio(&y[..n]);
+            if ratio < lowest_inertia_ratio.0 || ratio.is_nan() {
+                lowest_inertia_ratio = (ratio, propagator.time());
+            }
+            if ratio < HUB_INERTIA_WARNING_RATIO || ratio.is_nan() {
+                f.reason = format!(
+                    "the `{}` model's hub inertia term J_r + dᵀ(M_w − K_G)d fell to {} times \
+                     its undeformed value at t = {} s ({}): a truncated expansion outside its \
+                     range of validity, not a solver failure; use model = \"geometrically_exact\" \
+                     (the integrator reported: {})",
+                    settings.model.name(),
+                    sig(ratio),
+                    sig(propagator.time()),
+                    if ratio <= 0.0 {
+                        "the mass matrix is no longer positive definite"
+                    } else {
+                        "the mass matrix is nearly singular"
+                    },
+                    f.reason
+                );
+            }
+        }
+    }
     let wall = clock_start.elapsed().as_secs_f64();
     let stats = propagator.stats();
     let truncation = propagator.truncation();
@@ -968,7 +1153,8 @@ pub fn simulate(
     let true_peaks: [f64; 3] = std::array::from_fn(|k| peaks.value[k].max(sampled_peaks[k]));
     let mut warnings = Vec::new();
     let length = problem.arm.length;
-    if true_peaks[0] > DEFLECTION_WARNING_FRACTION * length {
+    // The geometrically exact link has no small-deflection truncation.
+    if sys.cable.is_none() && true_peaks[0] > DEFLECTION_WARNING_FRACTION * length {
         warnings.push(format!(
             "the tip deflection reaches {} m ({} % of the link length {} m) at t = {} s: beyond \
              the model's range of validity (|q6| ≤ {} % of the length)",
@@ -984,7 +1170,7 @@ pub fn simulate(
         warnings.push(format!(
             "the hub inertia term J_r + dᵀ(M_w − K_G)d of the `{}` model falls to {} times its \
              undeformed value at t = {} s{}: outside the model's range of validity (ratio ≥ {})",
-            format!("{:?}", settings.model).to_lowercase(),
+            settings.model.name(),
             sig(ratio),
             sig(at),
             if ratio <= 0.0 {
@@ -1082,14 +1268,14 @@ fn sig(x: f64) -> String {
 /// energy change into the A and W quadratures. Returns (impulse N m s, ΔE J).
 fn reset_hub(sys: &mut ArmSystem, y: &mut [f64]) -> (f64, f64) {
     let n = sys.n;
-    if y[n] == 0.0 {
+    if sys.joint_rate(y) == 0.0 {
         return (0.0, 0.0);
     }
     let (q, rest) = y.split_at_mut(n);
     let v = &mut rest[..n];
-    let before = sys.eq.kinetic_energy(q, v);
-    let impulse = sys.eq.hub_velocity_reset(q, v, 0.0);
-    let after = sys.eq.kinetic_energy(q, v);
+    let before = sys.kinetic_energy(q, v);
+    let impulse = sys.hub_velocity_reset(q, v);
+    let after = sys.kinetic_energy(q, v);
     y[2 * n] += after - before;
     y[2 * n + 1] += impulse;
     (impulse, after - before)
@@ -1108,30 +1294,43 @@ fn object_momentum(st: &Start) -> f64 {
 
 fn energy(sys: &mut ArmSystem, y: &[f64], st: &Start) -> f64 {
     let n = sys.n;
-    sys.eq.kinetic_energy(&y[..n], &y[n..2 * n]) + sys.eq.strain_energy(&y[..n]) + object_energy(st)
+    sys.kinetic_energy(&y[..n], &y[n..2 * n]) + sys.strain_energy(&y[..n]) + object_energy(st)
 }
 
 fn momentum(sys: &mut ArmSystem, y: &[f64], st: &Start) -> f64 {
     let n = sys.n;
-    sys.eq.angular_momentum(&y[..n], &y[n..2 * n]) + object_momentum(st)
+    sys.angular_momentum(&y[..n], &y[n..2 * n]) + object_momentum(st)
 }
 
 /// The arm's sampled quantities at state y.
 fn arm_outputs(sys: &mut ArmSystem, t: f64, y: &[f64]) -> ArmOutputs {
     let n = sys.n;
-    let tip = sys.eq.mesh().tip();
     let ev = sys.evaluate(t, y, sys.joint);
     let (q, v) = (&y[..n], &y[n..2 * n]);
+    let j = sys.joint_index;
+    let (tip_deflection, tip_rate, tip_acceleration, tip_axial) = match &sys.cable {
+        Some(c) => (
+            c.tip_deflection(q),
+            c.tip_deflection_rate(q, v),
+            c.tip_transverse_acceleration(q, &sys.acc),
+            c.tip_axial(q),
+        ),
+        None => {
+            let tip = sys.eq.mesh().tip();
+            (q[tip], v[tip], sys.acc[tip], sys.eq.mesh().length)
+        }
+    };
     ArmOutputs {
-        joint_angle: q[0],
-        joint_rate: v[0],
-        tip_deflection: q[tip],
-        tip_rate: v[tip],
+        joint_angle: q[j],
+        joint_rate: v[j],
+        tip_deflection,
+        tip_rate,
         joint_acceleration: ev.result.joint_acceleration,
-        tip_acceleration: sys.acc[tip],
-        kinetic_energy: sys.eq.kinetic_energy(q, v),
-        strain_energy: sys.eq.strain_energy(q),
-        angular_momentum: sys.eq.angular_momentum(q, v),
+        tip_acceleration,
+        tip_axial,
+        kinetic_energy: sys.kinetic_energy(q, v),
+        strain_energy: sys.strain_energy(q),
+        angular_momentum: sys.angular_momentum(q, v),
         hub_torque: ev.result.torque,
         friction_torque: ev.friction,
         motor_torque: ev.motor,
@@ -1145,10 +1344,14 @@ fn arm_outputs(sys: &mut ArmSystem, t: f64, y: &[f64]) -> ArmOutputs {
 /// acceleration a_tip = l q̈1 + q̈6 (− q̇1² q6 for the nonlinear models).
 fn peak_quantities(sys: &ArmSystem, o: &ArmOutputs) -> [f64; 3] {
     let l = sys.eq.mesh().length;
-    let mut a_tip = l * o.joint_acceleration + o.tip_acceleration;
-    if sys.eq.model() != Model::Linear {
-        a_tip -= o.joint_rate * o.joint_rate * o.tip_deflection;
-    }
+    let a_tip = if sys.cable.is_some() {
+        o.tip_acceleration
+    } else if sys.eq.model() != Model::Linear {
+        l * o.joint_acceleration + o.tip_acceleration
+            - o.joint_rate * o.joint_rate * o.tip_deflection
+    } else {
+        l * o.joint_acceleration + o.tip_acceleration
+    };
     [
         o.tip_deflection,
         sys.eq.hub_inertia() * o.joint_acceleration - o.hub_torque,
@@ -1197,7 +1400,9 @@ fn step_peaks(
 }
 
 /// The extremes on one phase of a propagator with [`Propagator::phase_outputs`] (the exact
-/// one): the grid is the phase's ends and the samples taken in it.
+/// one): the grid is the phase's ends and the samples taken in it; where the propagator
+/// bounds the tip deflection's closed form ([`Propagator::phase_tip_terms`]), its extreme
+/// is searched with its rates (`dynamics::peaks`).
 fn phase_peaks(
     peaks: &mut PeakSearch,
     propagator: &mut dyn Propagator,
@@ -1206,36 +1411,44 @@ fn phase_peaks(
     phase_samples: &[Sample],
 ) {
     let t1 = propagator.time();
+    let terms = propagator.phase_tip_terms(t0, t1).map(TipTerms::new);
     let mut eval = |t: f64| {
         propagator
             .phase_outputs(sys, t)
-            .map(|o| peak_quantities(sys, &o))
+            .map(|o| (peak_quantities(sys, &o), o.tip_rate, o.tip_acceleration))
     };
-    let Some(x0) = eval(t0) else {
+    let Some((x0, d0, a0)) = eval(t0) else {
         return;
     };
     let mut grid = vec![(t0, x0)];
+    let mut tip = vec![(d0, Some(a0))];
     for s in phase_samples {
         if s.t > grid[grid.len() - 1].0 {
             grid.push((s.t, [s.tip_deflection, s.root_moment, s.tip_shear]));
+            tip.push((s.tip_rate, None));
         }
     }
     if t1 > grid[grid.len() - 1].0 {
-        if let Some(x1) = eval(t1) {
+        if let Some((x1, d1, a1)) = eval(t1) {
             grid.push((t1, x1));
+            tip.push((d1, Some(a1)));
         }
     }
-    peaks.span(&grid, &mut |t| eval(t).unwrap_or([0.0; 3]));
+    match terms {
+        Some(terms) => peaks.span_with_tip(&grid, &tip, &terms, &mut |t| {
+            eval(t).unwrap_or(([0.0; 3], 0.0, 0.0))
+        }),
+        None => peaks.span(&grid, &mut |t| eval(t).map_or([0.0; 3], |v| v.0)),
+    }
 }
 
 fn sample(sys: &ArmSystem, t: f64, o: &ArmOutputs, st: &Start, e0: f64, h0: f64) -> Sample {
-    let l = sys.eq.mesh().length;
     let kinetic = o.kinetic_energy + object_energy(st);
     let h = o.angular_momentum + object_momentum(st);
     let [_, root_moment, tip_shear] = peak_quantities(sys, o);
     let object_position = match st.object {
         Some((_, r, vo)) => [r[0] + vo[0] * t, r[1] + vo[1] * t],
-        None => to_inertial(o.joint_angle, [l, o.tip_deflection]),
+        None => to_inertial(o.joint_angle, [o.tip_axial, o.tip_deflection]),
     };
     Sample {
         t,

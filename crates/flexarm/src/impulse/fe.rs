@@ -32,9 +32,7 @@
 //! by [`super::contact`] — or, for Coulomb friction, as the impact process of
 //! [`super::process`] with this full (non-diagonal when q6 ≠ 0) W.
 
-use super::contact::{self, ContactInput, ContactOutput};
-use super::process::{CoulombInput, solve_coulomb};
-use super::{ImpulseError, ImpulseProblem, Outcome, contact_targets, coulomb, with_detachment};
+use super::{ImpulseError, ImpulseProblem, Outcome, solve_contact, with_detachment};
 use crate::beam::{Mesh, SymBand};
 use crate::model::{ObjectInertia, Polynomial, to_inertial, to_rotating};
 
@@ -169,40 +167,8 @@ fn solve_without_detachment(
     let v_ob_m = to_rotating(q1, problem.object.velocity);
     let g_m = [v_ob_m[0] - tip_velocity_m[0], v_ob_m[1] - tip_velocity_m[1]];
     let object_impulse = to_rotating(q1, imp.object);
-    let (out, impact) = match coulomb(problem.event.contact) {
-        // Coulomb friction: the impact process with the full 2×2 mobility W.
-        Some((friction, restitution, law)) => {
-            let c = solve_coulomb(&CoulombInput {
-                arm_mobility: mobility,
-                tip_velocity,
-                object_velocity: v_ob_m,
-                object_impulse,
-                object: problem.object.inertia,
-                friction,
-                restitution,
-                law,
-            })?;
-            let impact = c.report(law);
-            (
-                ContactOutput {
-                    impulse: c.impulse,
-                    object_velocity: c.object_velocity,
-                },
-                Some(impact),
-            )
-        }
-        None => (
-            contact::solve(&ContactInput {
-                mobility,
-                tip_velocity,
-                object_velocity: v_ob_m,
-                object_impulse,
-                object: problem.object.inertia,
-                targets: contact_targets(problem.event.contact, g_m),
-            })?,
-            None,
-        ),
-    };
+    let (out, impact) =
+        solve_contact(problem, mobility, tip_velocity, g_m, v_ob_m, object_impulse)?;
     let lambda = out.impulse;
 
     // U⁺ = U* − M⁻¹Gᵀ Λ = U* + q6 Λ_t y0 − Λ_n yt.

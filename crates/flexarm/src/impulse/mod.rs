@@ -106,6 +106,7 @@
 //! also why it ignores an impressed impulse); scenario files, which describe an
 //! immovable environment, require its velocity to be zero.
 
+pub mod cable;
 pub mod contact;
 pub mod continuous;
 pub mod convergence;
@@ -117,6 +118,7 @@ use crate::model::{Arm, ArmState, Object, Polynomial};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+pub use cable::{CableEventSolution, solve_cable_event};
 pub use continuous::{ContinuousSolution, solve_continuous};
 pub use fe::{FeSolution, solve_fe};
 pub use process::{Process, Regime, RestitutionLaw, impact_process};
@@ -427,6 +429,56 @@ pub(crate) fn with_detachment<T>(
             ))
         }
     }
+}
+
+/// The contact problem at the tip of a discretized arm (the FE model's and the
+/// geometrically exact link's), in rotating (t, n) components: the arm's tip `mobility`
+/// W (2×2), the tip velocity with the impressed impulses applied `tip_velocity`, the
+/// pre-event relative velocity `g_minus` = v_ob⁻ − v_tip⁻, the object's velocity and
+/// impressed impulse. Coulomb friction is the impact process of [`process`] with the full
+/// W; every other law is [`contact::solve`] with its velocity targets. Returns the contact
+/// impulse on the object and its velocity after the event, and the impact's report.
+pub(crate) fn solve_contact(
+    problem: &ImpulseProblem,
+    mobility: [[f64; 2]; 2],
+    tip_velocity: [f64; 2],
+    g_minus: [f64; 2],
+    object_velocity: [f64; 2],
+    object_impulse: [f64; 2],
+) -> Result<(contact::ContactOutput, Option<Impact>), ImpulseError> {
+    Ok(match coulomb(problem.event.contact) {
+        Some((friction, restitution, law)) => {
+            let c = process::solve_coulomb(&process::CoulombInput {
+                arm_mobility: mobility,
+                tip_velocity,
+                object_velocity,
+                object_impulse,
+                object: problem.object.inertia,
+                friction,
+                restitution,
+                law,
+            })?;
+            let impact = c.report(law);
+            (
+                contact::ContactOutput {
+                    impulse: c.impulse,
+                    object_velocity: c.object_velocity,
+                },
+                Some(impact),
+            )
+        }
+        None => (
+            contact::solve(&contact::ContactInput {
+                mobility,
+                tip_velocity,
+                object_velocity,
+                object_impulse,
+                object: problem.object.inertia,
+                targets: contact_targets(problem.event.contact, g_minus),
+            })?,
+            None,
+        ),
+    })
 }
 
 /// (μ, e, law) of a Coulomb collision, `None` for every other contact.

@@ -11,7 +11,7 @@
 //! | `arm.linear_density` | kg/m | > 0 | required |
 //! | `arm.youngs_modulus` | Pa | > 0 | required |
 //! | `arm.area_moment` | m⁴ | > 0 | required |
-//! | `arm.area` | m² | > 0 | none (informational) |
+//! | `arm.area` | m² | > 0 | none (EA of `geometrically_exact`; else informational) |
 //! | `arm.hub_inertia` | kg m² | > 0 | required |
 //! | `arm.tip_mass` | kg | ≥ 0 | required |
 //! | `object.mass` | kg | ≥ 0 | required unless `fixed` |
@@ -37,7 +37,7 @@
 //! | `simulation.sample_rate` | 1/s | > 0 (≤ 10⁷ samples in all) | 500 |
 //! | `simulation.integrator` | – | "auto", "exact", "dopri5", "dop853", "radau5"; "exact" needs `model = "linear"` and a free hub ([`FiniteMotion::exact_unsupported`]) | "auto": exact where the scenario allows it, else RADAU5 |
 //! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6]; the integrators' error control (RADAU5 works with Hairer's rtol' = 0.1 rtol^(2/3)); refused with `integrator = "exact"`, unused when `auto` resolves to exact | 1e-8, 1e-10 |
-//! | `simulation.model` | – | "linear", "paper", "stiffened" | "linear" |
+//! | `simulation.model` | – | "linear", "paper", "stiffened", "geometrically_exact" | "linear" |
 //! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "projected" (the finite motion converges at order ≈ 4 in N; "continuous", the paper's choice, at order 1) |
 //! | `simulation.max_step` | s | > 0; refused with `integrator = "exact"` | the whole span |
 //! | `simulation.max_steps` | – | integer in [1, 10¹²]; the integrators' step budget for the whole run (accepted and rejected steps), exceeding it stops the run with a failure naming the key; refused with `integrator = "exact"` | 10⁷ |
@@ -46,7 +46,7 @@
 //! | `friction.static_torque` | N m | ≥ coulomb_torque | coulomb_torque |
 //! | `friction.viscous` | N m s/rad | ≥ 0 | 0 |
 //! | `friction.stick_band` | rad/s | > 0 | 1e-3 |
-//! | `damping.mass_coefficient` | 1/s | ≥ 0 | 0 |
+//! | `damping.mass_coefficient` | 1/s | ≥ 0; 0 with `model = "geometrically_exact"` (strain-rate damping only) | 0 |
 //! | `damping.stiffness_coefficient` | s | ≥ 0 | 0 |
 //! | `hub.motion` | – | "free", "spin_up" | "free" |
 //! | `hub.spin_rate` | rad/s | finite (spin_up) | required for spin_up |
@@ -263,6 +263,21 @@ impl Scenario {
             )
         })?;
         no_silent_keys(&root, &object, &event, &state, &motion, propagation)?;
+        if let (Model::GeometricallyExact, Some(d)) = (motion.settings.model, motion.damping) {
+            if d.mass_coefficient != 0.0 {
+                return Err(ScenarioError::new(
+                    source_name,
+                    "damping.mass_coefficient".into(),
+                    format!(
+                        "= {}: model = \"geometrically_exact\" takes only the stiffness \
+                         coefficient (strain-rate damping, which exerts no moment about the \
+                         joint); mass-proportional damping has no objective counterpart for a \
+                         link in large rotation. Allowed: 0",
+                        shown(d.mass_coefficient)
+                    ),
+                ));
+            }
+        }
 
         let scenario = Self {
             source_name: source_name.to_string(),
@@ -663,9 +678,14 @@ fn read_simulation(s: &Section) -> Result<SimulationSettings, ScenarioError> {
         },
         rtol: s.number_or("rtol", d.rtol, Range::Closed(1e-15, 1.0), "-")?,
         atol: s.number_or("atol", d.atol, Range::Closed(1e-20, 1e6), "state units")?,
-        model: match s.choice_or("model", "linear", &["linear", "paper", "stiffened"])? {
+        model: match s.choice_or(
+            "model",
+            "linear",
+            &["linear", "paper", "stiffened", "geometrically_exact"],
+        )? {
             "paper" => Model::Paper,
             "stiffened" => Model::Stiffened,
+            "geometrically_exact" => Model::GeometricallyExact,
             _ => Model::Linear,
         },
         initial_state: match s.choice_or(
@@ -804,6 +824,26 @@ mod tests {
         assert_eq!(e.key, "discretization.elements");
         let e = error_of("[arm\nlength = 1");
         assert!(e.message.starts_with("invalid TOML (line 1)"), "{e}");
+    }
+
+    #[test]
+    fn the_geometrically_exact_link_refuses_mass_proportional_damping_by_name() {
+        let ge = with(("model = \"linear\"", "model = \"geometrically_exact\""));
+        let e = error_of(&ge);
+        assert_eq!(e.key, "damping.mass_coefficient", "{e}");
+        assert!(e.message.starts_with("= 0.2: "), "{e}");
+        assert!(e.message.ends_with("Allowed: 0"), "{e}");
+        let s = Scenario::from_toml_str(
+            &ge.replace("mass_coefficient = 0.2 ", "mass_coefficient = 0.0 "),
+            "x.toml",
+        )
+        .unwrap();
+        assert_eq!(s.motion.settings.model, Model::GeometricallyExact);
+        // Without a [damping] section, or with exact integration refused as for the other
+        // nonlinear models.
+        let e = error_of(&ge.replace("integrator = \"auto\"", "integrator = \"exact\""));
+        assert_eq!(e.key, "simulation.integrator", "{e}");
+        assert!(e.message.contains("geometrically_exact"), "{e}");
     }
 
     #[test]

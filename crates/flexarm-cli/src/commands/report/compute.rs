@@ -46,6 +46,20 @@ pub const MESH_INITIAL_STATES: [InitialState; 3] = [
 /// default of user scenarios.
 pub const MESH_STIFFENED_STATES: [InitialState; 1] = [InitialState::Projected];
 
+/// Approach speeds of the model-choice scan, m/s (the table: 0.1 … 10 m/s).
+pub const SCAN_SPEEDS: [f64; 5] = [0.1, 0.76, 1.5, 3.0, 10.0];
+
+/// Simulated time of each run of the speed scan, s.
+pub const SCAN_DURATION: f64 = 1.0;
+
+/// The models of the speed scan, the reference first.
+pub const SCAN_MODELS: [Model; 4] = [
+    Model::GeometricallyExact,
+    Model::Linear,
+    Model::Stiffened,
+    Model::Paper,
+];
+
 /// Simulated time of the paper-scenario runs with `--quick` (all but the mesh study's), s.
 pub const QUICK_DURATION: f64 = 2.0;
 
@@ -151,11 +165,15 @@ pub struct Results {
     pub events: Events,
     /// Variants (a)–(d) of the finite motion.
     pub variants: Vec<Run>,
-    /// The paper and stiffened models on the default scenario (linear is variant (a)).
+    /// The paper and stiffened models on the default scenario (linear is variant (a); the
+    /// geometrically exact link, which takes the damping's stiffness part only, is compared
+    /// in the speed scan, where every model does).
     pub models: Vec<Run>,
+    /// The speed scan: per [`SCAN_SPEEDS`] entry, the runs of [`SCAN_MODELS`] in order.
+    pub scan: Vec<Vec<Run>>,
     /// The finite motion over [`MESH_COUNTS`] for each initial state.
     pub mesh: MeshStudy,
-    /// The spin-up benchmark: paper model, stiffened model.
+    /// The spin-up benchmark: paper, stiffened and geometrically exact models.
     pub kane_runs: Vec<Run>,
     /// First cantilever frequency of the benchmark's beam, rad/s.
     pub kane_first_frequency: f64,
@@ -193,6 +211,64 @@ impl Job {
     }
 }
 
+/// The motion `motion` with `model`, for the model comparisons: the nonlinear models
+/// cannot be propagated exactly (where the scenario asks for "exact" they take what
+/// "auto" gives them, RADAU5), and the geometrically exact link takes only the stiffness
+/// (strain-rate) part of the Rayleigh damping.
+fn with_model(motion: &FiniteMotion, model: Model) -> FiniteMotion {
+    let mut m = *motion;
+    m.settings.model = model;
+    if m.propagation().is_err() {
+        m.settings.integrator = Integrator::Auto;
+    }
+    if model == Model::GeometricallyExact {
+        if let Some(d) = m.damping.as_mut() {
+            d.mass_coefficient = 0.0;
+        }
+        // The explicit integrators follow its axial modes: the stiff one does not.
+        if matches!(
+            m.settings.integrator,
+            Integrator::Dop853 | Integrator::Dopri5
+        ) {
+            m.settings.integrator = Integrator::Radau5;
+        }
+    }
+    m
+}
+
+/// The speed scan's jobs: the scenario's capture at each of [`SCAN_SPEEDS`] (the object's
+/// approach direction kept), no friction, the damping's stiffness part only (the same for
+/// every model), [`SCAN_DURATION`] s, each of [`SCAN_MODELS`].
+fn scan_jobs(s: &Scenario) -> Vec<Job> {
+    let v = s.problem.object.velocity;
+    let speed = v[0].hypot(v[1]);
+    let dir = if speed > 0.0 {
+        [v[0] / speed, v[1] / speed]
+    } else {
+        [0.0, -1.0]
+    };
+    let mut motion = s.motion;
+    motion.friction = None;
+    if let Some(d) = motion.damping.as_mut() {
+        d.mass_coefficient = 0.0;
+    }
+    motion.settings.duration = SCAN_DURATION.min(motion.settings.duration);
+    let mut jobs = Vec::new();
+    for speed in SCAN_SPEEDS {
+        let mut problem = s.problem.clone();
+        problem.object.velocity = [dir[0] * speed, dir[1] * speed];
+        for model in SCAN_MODELS {
+            jobs.push(Job {
+                label: format!("{} at {speed} m/s", model.name()),
+                problem: problem.clone(),
+                elements: s.elements,
+                motion: with_model(&motion, model),
+            });
+        }
+    }
+    jobs
+}
+
 /// The finite-motion jobs: variants (a)–(d), then the models, then the benchmark.
 fn jobs(s: &Scenario, kane: &Scenario, duration: f64) -> (Vec<Job>, usize, usize) {
     let mut motion = s.motion;
@@ -209,16 +285,7 @@ fn jobs(s: &Scenario, kane: &Scenario, duration: f64) -> (Vec<Job>, usize, usize
     no_damping.damping = None;
     let mut detached = s.problem.clone();
     detached.event.detachment = Some(DETACHMENT);
-    let with_model = |model: Model| {
-        let mut m = motion;
-        m.settings.model = model;
-        // The nonlinear models cannot be propagated exactly: where the scenario asks for
-        // "exact", they take what "auto" gives them (RADAU5).
-        if m.propagation().is_err() {
-            m.settings.integrator = Integrator::Auto;
-        }
-        m
-    };
+    let for_model = |model: Model| with_model(&motion, model);
     let variants = vec![
         job("(a) default: friction + damping", s.problem.clone(), motion),
         job("(b) no friction", s.problem.clone(), no_friction),
@@ -226,18 +293,13 @@ fn jobs(s: &Scenario, kane: &Scenario, duration: f64) -> (Vec<Job>, usize, usize
         job("(d) detachment impulse, μ = 0.05", detached, motion),
     ];
     let models = vec![
-        job(
-            "paper (Eq. 15)",
-            s.problem.clone(),
-            with_model(Model::Paper),
-        ),
-        job("stiffened", s.problem.clone(), with_model(Model::Stiffened)),
+        job("paper (Eq. 15)", s.problem.clone(), for_model(Model::Paper)),
+        job("stiffened", s.problem.clone(), for_model(Model::Stiffened)),
     ];
     // The benchmark always runs its whole 20 s: the divergence needs the spin rate to
     // pass the first cantilever frequency, about 10 s into the spin-up.
     let kane_job = |label: &str, model: Model| {
-        let mut m = kane.motion;
-        m.settings.model = model;
+        let m = with_model(&kane.motion, model);
         Job {
             label: label.to_string(),
             problem: kane.problem.clone(),
@@ -248,6 +310,7 @@ fn jobs(s: &Scenario, kane: &Scenario, duration: f64) -> (Vec<Job>, usize, usize
     let benchmark = vec![
         kane_job("paper (Eq. 15)", Model::Paper),
         kane_job("stiffened", Model::Stiffened),
+        kane_job("geometrically_exact", Model::GeometricallyExact),
     ];
     let (nv, nm) = (variants.len(), models.len());
     let mut all = variants;
@@ -423,7 +486,9 @@ pub fn all(quick: bool) -> Result<Results> {
     } else {
         scenario.motion.settings.duration
     };
-    let (jobs, nv, nm) = jobs(&scenario, &kane, duration);
+    let (mut jobs, nv, nm) = jobs(&scenario, &kane, duration);
+    let nk = jobs.len() - nv - nm;
+    jobs.extend(scan_jobs(&scenario));
     let ((runs, mesh), (table, (convergence, (modal, events)))) = rayon::join(
         || {
             rayon::join(
@@ -461,6 +526,16 @@ pub fn all(quick: bool) -> Result<Results> {
     let kane_first_frequency = std::f64::consts::TAU
         * natural_frequencies(&cantilever, Root::Locked, 1).context("benchmark frequency")?[0];
     let mut runs = runs?;
+    let scan_runs = runs.split_off(nv + nm + nk);
+    let mut scan = Vec::new();
+    let mut rest = scan_runs.into_iter();
+    loop {
+        let chunk: Vec<Run> = rest.by_ref().take(SCAN_MODELS.len()).collect();
+        if chunk.is_empty() {
+            break;
+        }
+        scan.push(chunk);
+    }
     let kane_runs = runs.split_off(nv + nm);
     let models = runs.split_off(nv);
     Ok(Results {
@@ -474,6 +549,7 @@ pub fn all(quick: bool) -> Result<Results> {
         events: events.context("impulsive event")?,
         variants: runs,
         models,
+        scan,
         mesh: mesh.context("mesh study of the finite motion")?,
         kane_runs,
         kane_first_frequency,

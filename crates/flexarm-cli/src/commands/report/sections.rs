@@ -1,7 +1,8 @@
 //! The nine sections of the report, each a function from the [`Results`] to HTML.
 
 use super::compute::{
-    CONVERGENCE_COUNTS, DETACHMENT_COEFFICIENT, QUICK_DURATION, Results, Run, initial_state_name,
+    CONVERGENCE_COUNTS, DETACHMENT_COEFFICIENT, QUICK_DURATION, Results, Run, SCAN_DURATION,
+    SCAN_MODELS, SCAN_SPEEDS, initial_state_name,
 };
 use super::html::{esc, figure, section, table, text_table};
 use crate::format::num;
@@ -477,6 +478,9 @@ pub fn parameters(r: &Results) -> String {
         Model::Linear => "linear: the constant mass matrix of the undeformed arm",
         Model::Paper => "paper: Eq. (15) as printed",
         Model::Stiffened => "stiffened: Eq. (15) plus geometric stiffening",
+        Model::GeometricallyExact => {
+            "geometrically_exact: an ANCF cable, no small-deflection truncation"
+        }
     };
     row(
         "kinetic-energy model",
@@ -2122,16 +2126,25 @@ pub fn model_choice(r: &Results) -> Result<String> {
          terms make the hub inertia grow with the deflection and add the centrifugal load \
          q̇<sub>1</sub>²M d; <b>stiffened</b> — Eq. (15) plus the second-order foreshortening \
          of the inextensible link, −½q̇<sub>1</sub>² dᵀK<sub>G</sub>d, the geometric \
-         stiffening of a spinning beam.</p>\n",
+         stiffening of a spinning beam; <b>geometrically_exact</b> — no truncation at all \
+         (<code>dynamics::cable</code>: an absolute-nodal-coordinate cable with large \
+         rotations, the exact kinetic energy and the real axial stiffness EA, integrated by \
+         RADAU5; it takes the stiffness part of the Rayleigh damping only, as strain-rate \
+         damping, so it is compared in the speed scan below, where every model runs with \
+         the same damping).</p>\n",
     );
     let linear = r.default_run();
     let models: Vec<&Run> = std::iter::once(linear).chain(r.models.iter()).collect();
-    let names = ["linear (default)", "paper (Eq. 15)", "stiffened"];
     let a = &linear.run.summary;
     let rows: Vec<Vec<String>> = models
         .iter()
-        .zip(names)
-        .map(|(run, name)| {
+        .enumerate()
+        .map(|(i, run)| {
+            let name = if i == 0 {
+                "linear (default)"
+            } else {
+                &run.label
+            };
             let s = &run.run.summary;
             vec![
                 esc(name),
@@ -2169,13 +2182,14 @@ pub fn model_choice(r: &Results) -> Result<String> {
          they matter when the arm spins fast compared with its first frequency, as \
          below.</p>",
         if spread < 0.02 {
-            "On the paper's experiment the arm turns slowly and the three models agree closely"
+            "On the paper's experiment the arm turns slowly and the models agree closely"
         } else {
             "On the paper's experiment the models differ noticeably"
         },
         short(100.0 * spread, 2)
     );
     body.push_str(&failure_note(&models));
+    body.push_str(&speed_scan(r));
 
     let kane = &r.kane;
     let spin = match kane.motion.hub {
@@ -2237,7 +2251,7 @@ pub fn model_choice(r: &Results) -> Result<String> {
     ));
     body.push_str(&failure_note(&r.kane_runs.iter().collect::<Vec<_>>()));
     let mut chart = Chart::new(
-        "Spin-up benchmark: tip deflection, paper vs stiffened model",
+        "Spin-up benchmark: tip deflection, by model",
         "time t (s)",
         "|tip deflection q₆| (m)",
     )
@@ -2261,7 +2275,20 @@ pub fn model_choice(r: &Results) -> Result<String> {
         &chart,
         "Magnitude of the tip deflection during the spin-up (log scale).",
     )?);
-    if let [paper, stiffened] = &r.kane_runs[..] {
+    if let [paper, stiffened, exact] = &r.kane_runs[..] {
+        let e = exact.run.summary.peak_tip_deflection;
+        let _ = writeln!(
+            body,
+            "<p>The geometrically exact link's peak, {} m, is {} % from the converged value of \
+             an independent geometrically exact peer (Exudyn's ANCF cable, 0.573787 m, \
+             <code>tools/reference</code>); the stiffened model's is {} % from it.</p>",
+            num(e, 6),
+            short(100.0 * (e / KANE_PEER_PEAK - 1.0), 2),
+            short(
+                100.0 * (stiffened.run.summary.peak_tip_deflection / KANE_PEER_PEAK - 1.0),
+                2
+            )
+        );
         let (p, s) = (
             paper.run.summary.peak_tip_deflection,
             stiffened.run.summary.peak_tip_deflection,
@@ -2289,6 +2316,77 @@ pub fn model_choice(r: &Results) -> Result<String> {
         let _ = writeln!(body, "<p>{verdict}</p>");
     }
     Ok(section(SECTIONS[8].0, &heading(8), &body))
+}
+
+/// The converged peak tip deflection of the spin-up benchmark by the geometrically exact
+/// peer (Exudyn 1.13.6 ANCF `Cable2D`, N = 20, `tools/reference/README.md`), m.
+const KANE_PEER_PEAK: f64 = 0.573787;
+
+/// The speed scan of the model-choice section: every model against `geometrically_exact`.
+fn speed_scan(r: &Results) -> String {
+    let mut body = String::new();
+    let length = r.scenario.problem.arm.length;
+    let _ = writeln!(
+        body,
+        "<h3>Which model at which speed</h3>\n<p>The capture at approach speeds from {} to {} \
+         m/s ({} s each, no friction, the damping's stiffness part only, {} elements): the \
+         largest difference of each model's tip deflection from the geometrically exact \
+         link's, in % of the latter's peak. Each truncated model is right in one regime: \
+         <code>linear</code> where the deflection stays small (w<sub>max</sub>/l ≲ 0.02), \
+         <code>stiffened</code> where the hub spins fast and the deflection stays small (the \
+         spin-up below); beyond that only the geometrically exact link holds.</p>",
+        short(SCAN_SPEEDS[0], 3),
+        short(SCAN_SPEEDS[SCAN_SPEEDS.len() - 1], 3),
+        short(SCAN_DURATION.min(r.scenario.motion.settings.duration), 3),
+        r.scenario.elements
+    );
+    let rows: Vec<Vec<String>> = r
+        .scan
+        .iter()
+        .zip(SCAN_SPEEDS)
+        .filter_map(|(runs, speed)| {
+            let (reference, others) = runs.split_first()?;
+            let peak = reference.run.summary.peak_tip_deflection;
+            let mut row = vec![
+                short(speed, 3),
+                num(peak / length, 3),
+                format!(
+                    "{} s, {}",
+                    num(reference.wall, 3),
+                    steps_cell(&reference.run.summary)
+                ),
+            ];
+            for run in others {
+                row.push(match &run.run.summary.failure {
+                    Some(f) => format!("stops at {} ms", short(1e3 * f.time, 3)),
+                    None => {
+                        let d = run
+                            .run
+                            .samples
+                            .iter()
+                            .zip(&reference.run.samples)
+                            .map(|(a, b)| (a.tip_deflection - b.tip_deflection).abs())
+                            .fold(0.0, f64::max);
+                        format!("{} %", short(100.0 * d / peak, 3))
+                    }
+                });
+            }
+            Some(row)
+        })
+        .collect();
+    let mut header = vec![
+        "speed (m/s)".to_string(),
+        "w_max/l".to_string(),
+        "geometrically_exact: wall time, steps accepted (rejected)".to_string(),
+    ];
+    header.extend(
+        SCAN_MODELS[1..]
+            .iter()
+            .map(|m| format!("{} vs exact", m.name())),
+    );
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    body.push_str(&table(&header, &rows));
+    body
 }
 
 /// The footer: how the page was made.

@@ -828,6 +828,7 @@ impl ExactPropagator {
             tip_rate,
             joint_acceleration: q1ddot,
             tip_acceleration,
+            tip_axial: sys.eq.mesh().length,
             kinetic_energy: kinetic,
             strain_energy: strain,
             angular_momentum: momentum,
@@ -1330,6 +1331,11 @@ impl Propagator for ExactPropagator {
         self.stats.evaluations = evaluations;
         std::mem::swap(&mut self.e, &mut e);
         Some(o)
+    }
+
+    fn phase_tip_terms(&self, t0: f64, t1: f64) -> Option<Vec<(f64, f64)>> {
+        let phase = self.phase.as_ref()?;
+        Some(phase.sampler.tip_terms(t0 - phase.t0, t1 - phase.t0))
     }
 }
 

@@ -122,6 +122,9 @@ pub(super) struct Sampler {
     /// The hub signal's polynomial integrated: c0 + c1 τ + c2 τ² + c3 τ³.
     hub_cubic: [f64; 4],
     cyclic: bool,
+    /// The tip deflection's terms: (|s_j|, λ_j) of its row, Re(s_j E_j) (the extremes
+    /// search's bounds on its derivatives, [`Sampler::tip_terms`]).
+    tip_terms: Vec<(f64, C64)>,
 }
 
 fn lambda_size(sol: &ModeSolution, j: usize) -> f64 {
@@ -200,6 +203,10 @@ impl Sampler {
                 }
             }
         }
+        let tip_terms = (0..nt)
+            .map(|j| (s[(f + TIP) * nt + j].norm(), sol.terms[j].lambda))
+            .filter(|&(a, _)| a > 0.0)
+            .collect();
         // Polynomial parts.
         let mut rpoly = vec![[0.0; 3]; rows];
         rpoly[..f].copy_from_slice(poly);
@@ -405,7 +412,22 @@ impl Sampler {
             hub0: a[0],
             hub_cubic,
             cyclic,
+            tip_terms,
         }
+    }
+
+    /// The tip deflection's modal terms over the phase times [τ0, τ1], as (bound on
+    /// |Re(s_j E_j)| there, |λ_j|): its polynomial part has degree 2, so its n-th
+    /// derivative (n ≥ 3) is bounded by Σ a_j |λ_j|ⁿ. (The terms the sums leave out once
+    /// negligible, below 10⁻²⁰ of the row, are counted as if kept.)
+    pub fn tip_terms(&self, tau0: f64, tau1: f64) -> Vec<(f64, f64)> {
+        self.tip_terms
+            .iter()
+            .map(|&(a, lambda)| {
+                let grow = (lambda.re * tau0).max(lambda.re * tau1).exp();
+                (a * grow, lambda.norm())
+            })
+            .collect()
     }
 
     /// The values at phase time τ, `e` holding E_j = e^{λ_j τ} (all terms).
