@@ -8,7 +8,8 @@
 
 use crate::convert::{dict_to_table, py_to_toml, table_to_py, toml_to_py};
 use crate::errors::{ScenarioError as PyScenarioError, key_error, scenario_error};
-use flexarm::scenario::{PAPER_SCENARIO, Scenario, ScenarioError, overrides::set_number};
+use flexarm::scenario::overrides::{index_of, set_number, type_name};
+use flexarm::scenario::{PAPER_SCENARIO, Scenario, ScenarioError};
 use pyo3::exceptions::{PyKeyError, PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
@@ -134,15 +135,6 @@ fn segments(key: &str) -> Result<Vec<&str>, ScenarioError> {
     Ok(s)
 }
 
-/// The array index a segment names, if it is all digits.
-fn index_of(segment: &str) -> Option<usize> {
-    segment
-        .bytes()
-        .all(|b| b.is_ascii_digit())
-        .then(|| segment.parse().ok())
-        .flatten()
-}
-
 /// The value at a dotted key (`object.velocity.1`), if present.
 fn get<'t>(table: &'t Table, key: &str) -> Option<&'t Value> {
     let segments = segments(key).ok()?;
@@ -258,18 +250,6 @@ fn remove(table: &mut Table, key: &str) -> bool {
             _ => false,
         },
         Some(_) => false,
-    }
-}
-
-fn type_name(v: &Value) -> &'static str {
-    match v {
-        Value::String(_) => "a string",
-        Value::Integer(_) => "an integer",
-        Value::Float(_) => "a float",
-        Value::Boolean(_) => "a boolean",
-        Value::Datetime(_) => "a date",
-        Value::Array(_) => "an array",
-        Value::Table(_) => "a table",
     }
 }
 

@@ -1,11 +1,10 @@
 //! `sweep`: the event (and with `simulate` the finite motion) over the Cartesian
 //! product of swept keys, in parallel, with the rows of the CLI's `sweep.csv`.
 //!
-//! The grid is the CLI's (`commands/sweep/grid.rs`): the first key varies slowest,
-//! a point's index is its position in that order; every point is applied with the
-//! library's `set_number` and validated before anything runs, and an invalid point is
-//! an error naming the point, its values and the key. The columns are `sweep.csv`'s
-//! (`commands/sweep/table.rs`). Glue: both belong in the library (see the report).
+//! The grid and the columns are the library's [`flexarm::sweep`], as the CLI's: the
+//! first key varies slowest, a point's index is its position in that order; every point
+//! is applied with the library's `set_number` and validated before anything runs, and an
+//! invalid point is an error naming the point, its values and the key.
 //!
 //! The points run on a rayon pool in a scoped thread while the calling thread, GIL
 //! released, waits for them in slices of [`POLL`]: between slices it re-attaches,
@@ -17,8 +16,12 @@ use crate::convert::{f64_column, i64_column};
 use crate::errors::{Interrupted, SolverError, key_error, panic_error, scenario_error_with};
 use crate::scenario::{PyScenario, check_elements};
 use flexarm::dynamics::simulate;
-use flexarm::impulse::{Outcome, solve_continuous, solve_fe};
+use flexarm::impulse::{solve_continuous, solve_fe};
 use flexarm::scenario::{Scenario, ScenarioError, overrides::set_number};
+use flexarm::sweep::{
+    MAX_POINTS, OUTCOME_COLUMNS, SIMULATION_COLUMNS, grid_len, number, outcome_values,
+    simulation_values,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
@@ -28,56 +31,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
-/// Most points of one sweep (the CLI's `MAX_POINTS`).
-const MAX_POINTS: usize = 10_000_000;
-
 /// How long the calling thread waits between two looks at Python (progress, Ctrl-C).
 const POLL: Duration = Duration::from_millis(20);
-
-/// The twelve columns of one impulsive solution, after `continuous_` or `fe_`
-/// (the CLI's `OUTCOME_COLUMNS`).
-const OUTCOME_COLUMNS: [&str; 12] = [
-    "joint_rate",
-    "tip_rate",
-    "object_velocity_x",
-    "object_velocity_y",
-    "contact_impulse_x",
-    "contact_impulse_y",
-    "joint_reaction_x",
-    "joint_reaction_y",
-    "energy_before",
-    "energy_after",
-    "angular_momentum_before",
-    "angular_momentum_after",
-];
-
-/// The values of [`OUTCOME_COLUMNS`] (the CLI's `outcome_cells`, as numbers).
-fn outcome_values(o: &Outcome) -> [f64; 12] {
-    [
-        o.joint_rate,
-        o.tip_rate,
-        o.object_velocity[0],
-        o.object_velocity[1],
-        o.contact_impulse[0],
-        o.contact_impulse[1],
-        o.joint_reaction_impulse[0],
-        o.joint_reaction_impulse[1],
-        o.energy_before,
-        o.energy_after,
-        o.angular_momentum_before,
-        o.angular_momentum_after,
-    ]
-}
-
-/// A number as the CLI writes it in messages and cells (shortest round trip).
-fn number(x: f64) -> String {
-    let a = x.abs();
-    if a == 0.0 || !a.is_finite() || (1e-4..1e15).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
 
 /// The swept keys and their values; point `index`'s values, first key slowest.
 struct Grid {
@@ -96,7 +51,6 @@ impl Grid {
         if keys.len() != values.len() {
             return Err(PyValueError::new_err("sweep: one array of values per key"));
         }
-        let mut len = 1usize;
         for (i, (key, v)) in keys.iter().zip(&values).enumerate() {
             if keys[..i].contains(key) {
                 return Err(key_error(key, "the key is swept twice"));
@@ -107,26 +61,18 @@ impl Grid {
             if let Some(x) = v.iter().find(|x| !x.is_finite()) {
                 return Err(key_error(key, format!("{x} is not a finite number")));
             }
-            len = len
-                .checked_mul(v.len())
-                .filter(|&n| n <= MAX_POINTS)
-                .ok_or_else(|| {
-                    PyValueError::new_err(format!(
-                        "sweep: the grid has more than {MAX_POINTS} points"
-                    ))
-                })?;
+            if grid_len(values[..=i].iter().map(Vec::len)).is_none() {
+                return Err(PyValueError::new_err(format!(
+                    "sweep: the grid has more than {MAX_POINTS} points"
+                )));
+            }
         }
+        let len = grid_len(values.iter().map(Vec::len)).expect("checked per key");
         Ok(Self { keys, values, len })
     }
 
     fn point(&self, index: usize) -> Vec<f64> {
-        let mut rest = index;
-        let mut out = vec![0.0; self.values.len()];
-        for (k, v) in self.values.iter().enumerate().rev() {
-            out[k] = v[rest % v.len()];
-            rest /= v.len();
-        }
-        out
+        flexarm::sweep::point(&self.values, index)
     }
 
     /// `key = value, ...` of a point, for messages.
@@ -147,12 +93,10 @@ struct Point {
     elements: usize,
 }
 
-/// The simulation cells of a row (`--simulate`).
+/// The simulation cells of a row (`--simulate`): the library's numbers, and the
+/// failure's reason.
 struct SimulationCells {
-    peak_tip_deflection: f64,
-    peak_root_moment: f64,
-    settle_time: Option<f64>,
-    final_joint_angle: f64,
+    values: [Option<f64>; 4],
     failure: Option<String>,
 }
 
@@ -239,10 +183,7 @@ fn evaluate(
         };
         let m = &run.summary;
         Some(SimulationCells {
-            peak_tip_deflection: m.peak_tip_deflection,
-            peak_root_moment: m.peak_root_moment,
-            settle_time: m.settle_time,
-            final_joint_angle: m.final_joint_angle,
+            values: simulation_values(m),
             failure: m.failure.as_ref().map(|f| f.reason.clone()),
         })
     } else {
@@ -341,21 +282,16 @@ fn columns<'py>(
     }
     if with_simulation {
         let sim = |i: usize| rows[i].simulation.as_ref().expect("simulated rows");
-        type Cell = (&'static str, fn(&SimulationCells) -> f64);
-        let numbers: [Cell; 4] = [
-            ("peak_tip_deflection", |c| c.peak_tip_deflection),
-            ("peak_root_moment", |c| c.peak_root_moment),
-            ("settle_time", |c| c.settle_time.unwrap_or(f64::NAN)),
-            ("final_joint_angle", |c| c.final_joint_angle),
-        ];
-        for (name, get) in numbers {
-            push(name, f64_column(py, n, |i| get(sim(i)))?.into_any(), "f8")?;
+        let [numbers @ .., failure] = SIMULATION_COLUMNS;
+        for (k, name) in numbers.iter().enumerate() {
+            let column = f64_column(py, n, |i| sim(i).values[k].unwrap_or(f64::NAN))?;
+            push(name, column.into_any(), "f8")?;
         }
         let failures = PyList::empty(py);
         for i in 0..n {
             failures.append(sim(i).failure.as_deref())?;
         }
-        push("simulation_failure", failures.into_any(), "O")?;
+        push(failure, failures.into_any(), "O")?;
     }
     Ok(list)
 }

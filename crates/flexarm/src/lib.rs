@@ -23,7 +23,8 @@
 //!   (Hairer-faithful DOPRI5 and DOP853 with dense output and event location);
 //! * [`modes`]: natural frequencies and mode shapes, exact (characteristic equations of
 //!   the beam with hub inertia and tip mass; the rotating beam) and FE;
-//! * [`scenario`]: TOML scenario files, validated with errors that name the key.
+//! * [`scenario`]: TOML scenario files, validated with errors that name the key;
+//! * [`sweep`]: the grid and the row columns of parameter sweeps.
 //!
 //! ## Model assumptions
 //! Planar (horizontal) motion; the link is inextensible along its axis and bends
@@ -58,6 +59,7 @@ pub mod model;
 pub mod modes;
 pub mod reference;
 pub mod scenario;
+pub mod sweep;
 
 /// The README's Rust snippets, compiled as doctests.
 #[doc = include_str!("../../../README.md")]

@@ -319,3 +319,20 @@ fn projected_initial_state_carries_the_events_momentum_over_exactly() {
     assert!((interpolated.initial_angular_momentum - h).abs() > 1e-2 * h.abs());
     assert!(interpolated.initial_energy > event.energy_after);
 }
+
+/// Progress is reported inside a phase too (a frictionless run is one phase), and never
+/// goes back: an integrator's step record carries its start, earlier than samples already
+/// emitted. The last report is the duration.
+#[test]
+fn progress_within_one_phase_never_goes_back() {
+    let mut s = Scenario::paper();
+    s.motion.friction = None;
+    s.motion.settings.duration = 0.5;
+    s.motion.settings.integrator = flexarm::dynamics::Integrator::Dop853;
+    let mut seen = Vec::new();
+    let r = simulate(&s.problem, s.elements, &s.motion, &mut |t| seen.push(t)).unwrap();
+    assert!(r.summary.failure.is_none());
+    assert_eq!(r.summary.phases, 1);
+    assert!(seen.windows(2).all(|w| w[0] <= w[1]), "{seen:?}");
+    assert_eq!(seen.last().copied(), Some(0.5));
+}

@@ -2,6 +2,9 @@
 //! (continuous beam) and finite-element side by side, with errors and observed orders;
 //! optionally the spinning arm and mode-shape plots.
 //!
+//! The study itself (the comparisons, the JSON object) is the library's
+//! [`flexarm::modes::compare`]; this module adds the tables and the plots.
+//!
 //! `--spin-rate Ω` is refused when the dimensionless spin λ = Ω sqrt(ρA l⁴/EI) exceeds
 //! [`MAX_SPIN_PARAMETER`]: the exact rotating-beam solver's cost grows as λ² (≈ 1 s at
 //! λ = 100, 25 s at λ = 1000 for five modes), and beyond λ ≈ 100 the centrifugally
@@ -12,14 +15,10 @@ use super::{apply_elements, load_scenario};
 use crate::format::{num, opt, table};
 use crate::plot::{Chart, Series, write_png_and_svg};
 use anyhow::{Context, Result, bail};
-use flexarm::impulse::Contact;
-use flexarm::impulse::convergence::observed_order;
-use flexarm::modes::{
-    FeModes, FeProblem, ModalBeam, Root, fe_modes, mode_shape, natural_frequencies,
-    rotating_frequencies,
+use flexarm::modes::compare::{
+    Comparison, MAX_SPIN_PARAMETER, excessive_spin, study, tip_mass_after_event,
 };
-use flexarm::scenario::Scenario;
-use serde_json::{Value, json};
+use flexarm::modes::{ModalBeam, Root, mode_shape};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `flexarm modes`.
@@ -50,95 +49,20 @@ pub struct ModesArgs {
     out: Option<PathBuf>,
 }
 
-/// Largest dimensionless spin λ = Ω sqrt(ρA l⁴/EI) of `--spin-rate` (module docs).
-pub const MAX_SPIN_PARAMETER: f64 = 100.0;
-
-/// Errors at or below this are the exact frequencies' own rounding: no order from them.
-const ROUND_OFF: f64 = 1e-13;
-
-/// One eigenproblem: exact and FE frequencies, errors and orders.
-struct Comparison {
-    exact: Vec<f64>,
-    fe: FeModes,
-    errors: Vec<f64>,
-    orders: Vec<Option<f64>>,
-}
-
-impl Comparison {
-    fn json(&self) -> Value {
-        json!({
-            "continuous": self.exact,
-            "finite_element": self.fe.frequencies_hz(),
-            "relative_error": self.errors,
-            "order": self.orders,
-        })
-    }
-
-    fn rows(&self) -> Vec<Vec<String>> {
-        let fe = self.fe.frequencies_hz();
-        (0..self.exact.len())
-            .map(|i| {
-                vec![
-                    (i + 1).to_string(),
-                    num(self.exact[i], 10),
-                    num(fe[i], 10),
-                    num(self.errors[i], 3),
-                    opt(self.orders[i], 3),
-                ]
-            })
-            .collect()
-    }
-}
-
-/// The tip mass carried after the event (or before it, `without_object`), kg.
-fn tip_mass(scenario: &Scenario, without_object: bool) -> Result<(f64, bool)> {
-    let problem = &scenario.problem;
-    let end_effector = problem.arm.tip_mass;
-    if without_object || !matches!(problem.event.contact, Contact::Capture) {
-        return Ok((end_effector, false));
-    }
-    match problem.object.mass() {
-        Some(m) => Ok((end_effector + m, true)),
-        None => bail!(
-            "{}: the arm captures a fixed environment, so its tip is held after the event \
-             (a boundary condition `modes` does not model); use --without-object for the free arm",
-            scenario.source_name
-        ),
-    }
-}
-
-/// FE frequencies at `n` and `n/2` elements against the exact ones.
-fn compare(
-    beam: &ModalBeam,
-    problem: FeProblem,
-    exact: Vec<f64>,
-    n: usize,
-    count: usize,
-) -> Result<Comparison> {
-    let fe = fe_modes(beam, problem, n, count)?;
-    let f = fe.frequencies_hz();
-    let errors: Vec<f64> = f.iter().zip(&exact).map(|(a, b)| (a - b) / b).collect();
-    let half = n / 2;
-    let coarse = if half >= 1 {
-        Some(fe_modes(beam, problem, half, count.min(2 * half))?.frequencies_hz())
-    } else {
-        None
-    };
-    let orders = (0..count)
+/// One eigenproblem's rows of the text tables: mode, exact, FE, error, order.
+fn rows(c: &Comparison) -> Vec<Vec<String>> {
+    let fe = c.fe.frequencies_hz();
+    (0..c.exact.len())
         .map(|i| {
-            let coarse = coarse.as_ref()?.get(i)?;
-            if errors[i].abs() <= ROUND_OFF {
-                return None;
-            }
-            observed_order(half, (coarse - exact[i]) / exact[i], n, errors[i])
+            vec![
+                (i + 1).to_string(),
+                num(c.exact[i], 10),
+                num(fe[i], 10),
+                num(c.errors[i], 3),
+                opt(c.orders[i], 3),
+            ]
         })
-        .collect();
-    Ok(Comparison {
-        exact,
-        fe,
-        errors,
-        orders,
-    })
+        .collect()
 }
 
 /// Runs the command.
@@ -153,19 +77,18 @@ pub fn run(args: &ModesArgs) -> Result<()> {
     }
     let mut scenario = load_scenario(args.scenario.as_deref())?;
     let n = apply_elements(&mut scenario, args.elements)?;
-    let (tip_mass, carried) = tip_mass(&scenario, args.without_object)?;
-    let arm = &scenario.problem.arm;
-    let beam = ModalBeam {
-        length: arm.length,
-        linear_density: arm.linear_density,
-        flexural_rigidity: arm.flexural_rigidity(),
-        hub_inertia: arm.hub_inertia,
-        tip_mass,
-    };
     let source = &scenario.source_name;
+    let Some((tip_mass, carried)) = tip_mass_after_event(&scenario.problem, args.without_object)
+    else {
+        bail!(
+            "{source}: the arm captures a fixed environment, so its tip is held after the event \
+             (a boundary condition `modes` does not model); use --without-object for the free arm"
+        );
+    };
+    let arm = &scenario.problem.arm;
+    let beam = ModalBeam::of_arm(arm, tip_mass);
     if let Some(omega) = args.spin_rate {
-        let lambda = beam.spin_parameter(omega);
-        if lambda.is_nan() || lambda > MAX_SPIN_PARAMETER {
+        if let Some(lambda) = excessive_spin(&beam, omega) {
             bail!(
                 "--spin-rate {omega}: the dimensionless spin λ = Ω sqrt(ρA l⁴/EI) = {} of \
                  {source} exceeds {MAX_SPIN_PARAMETER}, the most the rotating-beam solver \
@@ -181,53 +104,17 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         .map(crate::output::OutputDir::lock)
         .transpose()?;
     let count = args.count;
-    let exact = |root: Root| {
-        natural_frequencies(&beam, root, count)
-            .with_context(|| format!("{source}: exact {root:?} frequencies"))
-    };
-    let locked = compare(&beam, FeProblem::Locked, exact(Root::Locked)?, n, count)
-        .with_context(|| format!("{source}: joint-locked FE modes"))?;
-    let free = compare(&beam, FeProblem::Free, exact(Root::Free)?, n, count)
-        .with_context(|| format!("{source}: joint-free FE modes"))?;
-    let spinning = args
-        .spin_rate
-        .map(|spin_rate| {
-            let exact = rotating_frequencies(&beam, spin_rate, count)
-                .with_context(|| format!("{source}: exact rotating-beam frequencies"))?;
-            compare(&beam, FeProblem::Spinning { spin_rate }, exact, n, count)
-                .with_context(|| format!("{source}: spinning FE modes"))
-                .map(|c| (spin_rate, c))
-        })
-        .transpose()?;
+    let modes = study(beam, carried, n, count, args.spin_rate).map_err(|e| {
+        let cause = anyhow::Error::new(e.cause);
+        cause.context(format!("{source}: {}", e.step))
+    })?;
+    let (beam, locked, free) = (&modes.beam, &modes.joint_locked, &modes.joint_free);
     if let Some(dir) = &args.out {
-        write_plots(&beam, &locked, &free, dir)?;
+        write_plots(beam, locked, free, dir)?;
     }
     let rigid = free.fe.rigid_mode().copied();
     if args.json {
-        let mut v = json!({
-            "scenario": source,
-            "elements": n,
-            "order_elements": (n >= 2).then_some(n / 2),
-            "tip_mass": tip_mass,
-            "object_carried": carried,
-            "joint_locked": locked.json(),
-            "joint_free": free.json(),
-        });
-        if let Some(r) = rigid {
-            v["joint_free"]["rigid_mode"] = json!({
-                "eigenvalue": r.eigenvalue,
-                "dense_eigenvalue": r.dense_eigenvalue,
-                "ratio": r.ratio,
-                "alignment": r.alignment,
-            });
-        }
-        if let Some((spin_rate, s)) = &spinning {
-            let mut o = s.json();
-            o["spin_rate"] = json!(spin_rate);
-            o["spin_parameter"] = json!(beam.spin_parameter(*spin_rate));
-            v["spinning"] = o;
-        }
-        println!("{v}");
+        println!("{}", modes.json(source));
         return Ok(());
     }
 
@@ -263,12 +150,12 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         "observed order",
     ];
     println!("\nJoint locked (link clamped to the hub)");
-    print!("{}", table(&header, &locked.rows()));
+    print!("{}", table(&header, &rows(locked)));
     println!(
         "\nJoint free (hub inertia J_r = {} kg m² on the root slope)",
         num(arm.hub_inertia, 6)
     );
-    print!("{}", table(&header, &free.rows()));
+    print!("{}", table(&header, &rows(free)));
     if let Some(r) = rigid {
         println!(
             "rigid mode left out: ω₀² = {} rad²/s² ({} of ω₁²; dense solver {} rad²/s²), misalignment with w = x: {}",
@@ -278,7 +165,7 @@ pub fn run(args: &ModesArgs) -> Result<()> {
             num((1.0 - r.alignment).abs(), 2),
         );
     }
-    if let Some((spin_rate, s)) = &spinning {
+    if let Some((spin_rate, s)) = &modes.spinning {
         println!(
             "\nSpinning at Ω = {} rad/s (λ = Ω sqrt(ρA l⁴/EI) = {}), hub driven: in-plane modes in the rotating frame",
             num(*spin_rate, 6),

@@ -62,6 +62,8 @@ use anyhow::{Result, anyhow, bail};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use flexarm::dynamics::{Integrator, Sample, SimulationRun, SimulationSettings, Summary, simulate};
 use flexarm::friction::Friction;
+// A CSV cell: shortest round-trip form, an exponent for very small or large magnitudes.
+use flexarm::sweep::number as csv_number;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 use std::fmt::{self, Write as _};
@@ -338,18 +340,6 @@ fn progress_bar(duration: f64, quiet: bool) -> ProgressBar {
     bar.set_message("t = 0.000 s");
     bar.enable_steady_tick(Duration::from_millis(100));
     bar
-}
-
-/// A number for the CSV: shortest round-trip form, plain near unity, with an
-/// exponent for very small or large magnitudes (Rust's plain form of 1e-300
-/// has 300 digits).
-fn csv_number(x: f64) -> String {
-    let a = x.abs();
-    if a == 0.0 || !a.is_finite() || (1e-4..1e15).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
 }
 
 /// The trajectory as CSV text.

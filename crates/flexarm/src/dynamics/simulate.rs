@@ -975,6 +975,7 @@ pub fn simulate(
     // The smallest hub inertia ratio at a sample, and its time (the nonlinear models).
     let mut lowest_inertia_ratio = (1.0f64, 0.0f64);
     let mut last_progress = Instant::now();
+    let mut reached = 0.0f64;
 
     loop {
         raw.clear();
@@ -988,9 +989,12 @@ pub fn simulate(
             // Progress inside a phase too (a long run may have one), at most every
             // PROGRESS_INTERVAL of wall time: where a caller can also stop the run.
             emitted = emitted.wrapping_add(1);
+            // (A step's record carries its start, which may precede samples already
+            // emitted: the report never goes back.)
+            reached = reached.max(t);
             if emitted % 64 == 0 && last_progress.elapsed().as_secs_f64() >= PROGRESS_INTERVAL {
                 last_progress = Instant::now();
-                progress(t);
+                progress(reached);
             }
             match e {
                 Emitted::State(yy) => {

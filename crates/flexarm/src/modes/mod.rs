@@ -10,6 +10,8 @@
 //!   [`FeProblem::Locked`], [`FeProblem::Free`], [`FeProblem::Spinning`]), a generalized
 //!   symmetric eigenproblem solved densely with nalgebra and refined, checked against the two
 //!   modules above.
+//! - [`compare`]: the modes study, FE against exact frequencies with errors and observed
+//!   orders (`flexarm modes` and the Python `flexarm.modes`).
 //!
 //! The first two are references for the finite-element model of the library; each module's
 //! docs derive its boundary conditions (or eigenproblems) and say how they were checked.
@@ -32,6 +34,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod compare;
 pub mod continuous;
 pub mod fe;
 pub(crate) mod lanczos;

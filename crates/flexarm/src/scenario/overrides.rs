@@ -162,8 +162,9 @@ fn error(key: &str, message: impl Into<String>) -> ScenarioError {
     ScenarioError::new(SOURCE, key.to_string(), message)
 }
 
-/// The array index a path segment names, if it is all digits.
-fn index_of(segment: &str) -> Option<usize> {
+/// The array index a segment of a dotted key names (`1` in `object.velocity.1`), if
+/// the segment is all digits.
+pub fn index_of(segment: &str) -> Option<usize> {
     if segment.bytes().all(|b| b.is_ascii_digit()) {
         segment.parse().ok()
     } else {
@@ -176,7 +177,8 @@ fn is_integral(x: f64) -> bool {
     x.is_finite() && x.fract() == 0.0 && x.abs() < 9.0e15
 }
 
-fn type_name(v: &Value) -> &'static str {
+/// What a TOML value is, with its article ("a string", "an array"), for messages.
+pub fn type_name(v: &Value) -> &'static str {
     match v {
         Value::String(_) => "a string",
         Value::Integer(_) => "an integer",

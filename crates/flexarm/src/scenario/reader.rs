@@ -3,6 +3,7 @@
 //! an error that names the key, the allowed range and the unit.
 
 use super::ScenarioError;
+use super::overrides::type_name;
 use crate::model::Polynomial;
 use toml::{Table, Value};
 
@@ -366,18 +367,6 @@ fn bare_or_quoted(key: &str) -> String {
             .bytes()
             .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
     if bare { key.to_string() } else { quoted(key) }
-}
-
-fn type_name(v: &Value) -> &'static str {
-    match v {
-        Value::String(_) => "a string",
-        Value::Integer(_) => "an integer",
-        Value::Float(_) => "a float",
-        Value::Boolean(_) => "a boolean",
-        Value::Datetime(_) => "a date",
-        Value::Array(_) => "an array",
-        Value::Table(_) => "a table",
-    }
 }
 
 #[cfg(test)]

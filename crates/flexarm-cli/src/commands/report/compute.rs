@@ -435,13 +435,7 @@ fn modal(s: &Scenario) -> Result<Modal> {
         .object
         .mass()
         .context("the paper scenario's object has a mass")?;
-    let beam = ModalBeam {
-        length: arm.length,
-        linear_density: arm.linear_density,
-        flexural_rigidity: arm.flexural_rigidity(),
-        hub_inertia: arm.hub_inertia,
-        tip_mass: arm.tip_mass + object,
-    };
+    let beam = ModalBeam::of_arm(arm, arm.tip_mass + object);
     let table = |root: Root, problem: FeProblem| -> Result<ModeTable> {
         Ok(ModeTable {
             exact: natural_frequencies(&beam, root, MODE_COUNT)
@@ -516,13 +510,7 @@ pub fn all(quick: bool) -> Result<Results> {
         },
     );
     let arm = &kane.problem.arm;
-    let cantilever = ModalBeam {
-        length: arm.length,
-        linear_density: arm.linear_density,
-        flexural_rigidity: arm.flexural_rigidity(),
-        hub_inertia: arm.hub_inertia,
-        tip_mass: arm.tip_mass,
-    };
+    let cantilever = ModalBeam::of_arm(arm, arm.tip_mass);
     let kane_first_frequency = std::f64::consts::TAU
         * natural_frequencies(&cantilever, Root::Locked, 1).context("benchmark frequency")?[0];
     let mut runs = runs?;

@@ -3,8 +3,7 @@
 
 use anyhow::{Context, Result, bail};
 
-/// Most points one sweep may have (the grid is expanded in memory).
-pub const MAX_POINTS: usize = 10_000_000;
+pub use flexarm::sweep::MAX_POINTS;
 
 /// One swept key and its values, from `--set KEY=START:STOP:COUNT` or `--set KEY=v1,v2,...`.
 #[derive(Debug, Clone, PartialEq)]
@@ -104,13 +103,8 @@ impl Grid {
                 bail!("--set {}: the key is set twice", a.key);
             }
         }
-        let mut len = 1usize;
-        for a in &axes {
-            len = len
-                .checked_mul(a.values.len())
-                .filter(|&n| n <= MAX_POINTS)
-                .with_context(|| format!("the grid has more than {MAX_POINTS} points"))?;
-        }
+        let len = flexarm::sweep::grid_len(axes.iter().map(|a| a.values.len()))
+            .with_context(|| format!("the grid has more than {MAX_POINTS} points"))?;
         Ok(Self { axes, len })
     }
 
@@ -121,14 +115,8 @@ impl Grid {
 
     /// The values of point `index` (< `len`), one per axis.
     pub fn point(&self, index: usize) -> Vec<f64> {
-        let mut rest = index;
-        let mut values = vec![0.0; self.axes.len()];
-        for (k, a) in self.axes.iter().enumerate().rev() {
-            let n = a.values.len();
-            values[k] = a.values[rest % n];
-            rest /= n;
-        }
-        values
+        let axes: Vec<&[f64]> = self.axes.iter().map(|a| a.values.as_slice()).collect();
+        flexarm::sweep::point(&axes, index)
     }
 }
 

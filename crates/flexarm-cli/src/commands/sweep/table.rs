@@ -4,31 +4,9 @@
 use anyhow::{Result, bail};
 use flexarm::dynamics::Summary;
 use flexarm::impulse::Outcome;
+use flexarm::sweep::{outcome_values, simulation_values};
 
-/// The twelve columns of one impulsive solution, after the `continuous_` or `fe_` prefix.
-pub const OUTCOME_COLUMNS: [&str; 12] = [
-    "joint_rate",
-    "tip_rate",
-    "object_velocity_x",
-    "object_velocity_y",
-    "contact_impulse_x",
-    "contact_impulse_y",
-    "joint_reaction_x",
-    "joint_reaction_y",
-    "energy_before",
-    "energy_after",
-    "angular_momentum_before",
-    "angular_momentum_after",
-];
-
-/// The columns of `--simulate`.
-pub const SIMULATION_COLUMNS: [&str; 5] = [
-    "peak_tip_deflection",
-    "peak_root_moment",
-    "settle_time",
-    "final_joint_angle",
-    "simulation_failure",
-];
+pub use flexarm::sweep::{OUTCOME_COLUMNS, SIMULATION_COLUMNS, number};
 
 /// Units of the output columns (prefix `continuous_`/`fe_` removed; `_x`/`_y`,
 /// `_before`/`_after` matched by prefix).
@@ -202,17 +180,6 @@ pub fn header(keys: &[String], simulate: bool) -> Vec<String> {
     h
 }
 
-/// A number in Rust's shortest round-trip form: plain near unity, with an exponent
-/// for very small or large magnitudes (as in `flexarm simulate`'s trajectory.csv).
-pub fn number(x: f64) -> String {
-    let a = x.abs();
-    if a == 0.0 || !a.is_finite() || (1e-4..1e15).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
-
 /// A text cell in double quotes (RFC 4180: a quote is doubled); line breaks become spaces,
 /// so a row stays one line.
 pub fn quoted(text: &str) -> String {
@@ -231,35 +198,18 @@ pub fn point_cells(index: usize, values: &[f64]) -> Vec<String> {
 
 /// The twelve cells of an impulsive outcome.
 pub fn outcome_cells(o: &Outcome) -> [String; 12] {
-    [
-        o.joint_rate,
-        o.tip_rate,
-        o.object_velocity[0],
-        o.object_velocity[1],
-        o.contact_impulse[0],
-        o.contact_impulse[1],
-        o.joint_reaction_impulse[0],
-        o.joint_reaction_impulse[1],
-        o.energy_before,
-        o.energy_after,
-        o.angular_momentum_before,
-        o.angular_momentum_after,
-    ]
-    .map(number)
+    outcome_values(o).map(number)
 }
 
 /// The five cells of a simulation.
 pub fn simulation_cells(s: &Summary) -> [String; 5] {
-    [
-        number(s.peak_tip_deflection),
-        number(s.peak_root_moment),
-        s.settle_time.map(number).unwrap_or_default(),
-        number(s.final_joint_angle),
-        s.failure
-            .as_ref()
-            .map(|f| quoted(&f.reason))
-            .unwrap_or_default(),
-    ]
+    let [a, b, c, d] = simulation_values(s).map(|v| v.map(number).unwrap_or_default());
+    let failure = s
+        .failure
+        .as_ref()
+        .map(|f| quoted(&f.reason))
+        .unwrap_or_default();
+    [a, b, c, d, failure]
 }
 
 /// Splits a CSV line (without its newline) into fields, undoing the quoting of
@@ -394,23 +344,6 @@ pub fn read_existing(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn numbers_round_trip() {
-        for x in [
-            0.0,
-            -0.0,
-            1.0,
-            -0.36190476190476,
-            1e-300,
-            -1.1e-12,
-            2.5e20,
-            0.5,
-        ] {
-            let t = number(x);
-            assert_eq!(t.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{t}");
-        }
-    }
 
     #[test]
     fn quoted_cells_split_back() {
