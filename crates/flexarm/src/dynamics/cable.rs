@@ -1780,6 +1780,35 @@ mod tests {
     }
 
     /// The O(N) Newton solves against a dense LU of γI − J, J = [[0, I], [−M⁻¹K, −M⁻¹C]].
+    /// The first-order Jacobian J = [[0, I], [−M⁻¹K, −M⁻¹C]] of a tangent, dense; with a
+    /// prescribed hub the q1 row of the accelerations is zero (M's q1 row and column the
+    /// identity's, K's and C's q1 row zero).
+    fn dense_jacobian(t: &Tangent, prescribed: bool) -> DMatrix<f64> {
+        let mut mm = t.mass.to_dense();
+        let n = mm.nrows();
+        let mut kk = t.stiffness.to_dense();
+        let mut cc = t.damping.to_dense();
+        if prescribed {
+            for j in 0..n {
+                mm[(1, j)] = if j == 1 { 1.0 } else { 0.0 };
+                mm[(j, 1)] = if j == 1 { 1.0 } else { 0.0 };
+                kk[(1, j)] = 0.0;
+                cc[(1, j)] = 0.0;
+            }
+        }
+        let mk = -mm.clone().lu().solve(&kk).unwrap();
+        let mc = -mm.lu().solve(&cc).unwrap();
+        let mut jac = DMatrix::<f64>::zeros(2 * n, 2 * n);
+        for i in 0..n {
+            jac[(i, n + i)] = 1.0;
+            for j in 0..n {
+                jac[(n + i, j)] = mk[(i, j)];
+                jac[(n + i, n + j)] = mc[(i, j)];
+            }
+        }
+        jac
+    }
+
     fn check_newton(drive: CableDrive) {
         let opts = CableOptions {
             axial_rigidity: Some(2e4),
@@ -1798,35 +1827,7 @@ mod tests {
         sys.rhs(0.3, &y, &mut fy);
         sys.jacobian(0.3, &y, &fy);
         let t = sys.equations.tangent(&p, &v, &fy[n..]);
-        let mut mk = -t
-            .mass
-            .to_dense()
-            .lu()
-            .solve(&t.stiffness.to_dense())
-            .unwrap();
-        let mut mc = -t.mass.to_dense().lu().solve(&t.damping.to_dense()).unwrap();
-        if drive.prescribed() {
-            // Rows of the q1 acceleration are zero; the others solve with M_rr.
-            let mut mm = t.mass.to_dense();
-            let mut kk = t.stiffness.to_dense();
-            let mut cc = t.damping.to_dense();
-            for j in 0..n {
-                mm[(1, j)] = if j == 1 { 1.0 } else { 0.0 };
-                mm[(j, 1)] = if j == 1 { 1.0 } else { 0.0 };
-                kk[(1, j)] = 0.0;
-                cc[(1, j)] = 0.0;
-            }
-            mk = -mm.clone().lu().solve(&kk).unwrap();
-            mc = -mm.lu().solve(&cc).unwrap();
-        }
-        let mut jac = DMatrix::<f64>::zeros(2 * n, 2 * n);
-        for i in 0..n {
-            jac[(i, n + i)] = 1.0;
-            for j in 0..n {
-                jac[(n + i, j)] = mk[(i, j)];
-                jac[(n + i, n + j)] = mc[(i, j)];
-            }
-        }
+        let jac = dense_jacobian(&t, drive.prescribed());
         let b: Vec<f64> = (0..2 * n)
             .map(|i| ((i * 7 + 3) % 11) as f64 - 5.0)
             .collect();
@@ -2052,25 +2053,7 @@ mod tests {
             let gamma = U1 / h;
             // J = [[0, I], [−M⁻¹K, −M⁻¹C]], the q1 row prescribed (as in `check_newton`).
             let tg = sys.equations.tangent(&y[..n], &y[n..], &fy[n..]);
-            let mut mm = tg.mass.to_dense();
-            let mut kk = tg.stiffness.to_dense();
-            let mut cc = tg.damping.to_dense();
-            for j in 0..n {
-                mm[(1, j)] = if j == 1 { 1.0 } else { 0.0 };
-                mm[(j, 1)] = if j == 1 { 1.0 } else { 0.0 };
-                kk[(1, j)] = 0.0;
-                cc[(1, j)] = 0.0;
-            }
-            let mk = -mm.clone().lu().solve(&kk).unwrap();
-            let mc = -mm.lu().solve(&cc).unwrap();
-            let mut jac = DMatrix::<f64>::zeros(2 * n, 2 * n);
-            for i in 0..n {
-                jac[(i, n + i)] = 1.0;
-                for j in 0..n {
-                    jac[(n + i, j)] = mk[(i, j)];
-                    jac[(n + i, n + j)] = mc[(i, j)];
-                }
-            }
+            let jac = dense_jacobian(&tg, true);
             let e1 = DMatrix::<f64>::identity(2 * n, 2 * n) * gamma - &jac;
             let b: Vec<f64> = (0..2 * n)
                 .map(|i| sc_u[i] * (((i * 7 + 3) % 11) as f64 - 5.0))

@@ -40,7 +40,7 @@
 use super::{ImpulseError, ImpulseProblem, Outcome, solve_contact, with_detachment};
 use crate::beam::Mesh;
 use crate::dynamics::cable::CableEquations;
-use crate::model::{ObjectInertia, Polynomial, to_inertial, to_rotating};
+use crate::model::{ObjectInertia, Polynomial, to_inertial};
 
 /// The event on the cable.
 #[derive(Debug, Clone, PartialEq)]
@@ -127,11 +127,7 @@ fn solve_without_detachment(
     let tip_velocity = tip(&v_star);
     let tip_velocity_m = tip(&v_m);
 
-    let v_ob_m = to_rotating(q1, problem.object.velocity);
-    let g_m = [v_ob_m[0] - tip_velocity_m[0], v_ob_m[1] - tip_velocity_m[1]];
-    let object_impulse = to_rotating(q1, imp.object);
-    let (out, impact) =
-        solve_contact(problem, mobility, tip_velocity, g_m, v_ob_m, object_impulse)?;
+    let (_, out, impact) = solve_contact(problem, mobility, tip_velocity, tip_velocity_m)?;
     let lambda = out.impulse;
     // ṗ⁺ = ṗ* − M⁻¹Gᵀ Λ (the tip receives −Λ).
     let v_p: Vec<f64> = (0..n)

@@ -34,7 +34,7 @@
 
 use super::{ImpulseError, ImpulseProblem, Outcome, solve_contact, with_detachment};
 use crate::beam::{Mesh, SymBand};
-use crate::model::{ObjectInertia, Polynomial, to_inertial, to_rotating};
+use crate::model::{ObjectInertia, Polynomial, to_inertial};
 
 /// The FE solution.
 #[derive(Debug, Clone, PartialEq)]
@@ -164,11 +164,7 @@ fn solve_without_detachment(
     let tip_velocity = [-q6 * u_star[0], u_star[tip]];
     let tip_velocity_m = [-q6 * u_m[0], u_m[tip]];
 
-    let v_ob_m = to_rotating(q1, problem.object.velocity);
-    let g_m = [v_ob_m[0] - tip_velocity_m[0], v_ob_m[1] - tip_velocity_m[1]];
-    let object_impulse = to_rotating(q1, imp.object);
-    let (out, impact) =
-        solve_contact(problem, mobility, tip_velocity, g_m, v_ob_m, object_impulse)?;
+    let (v_ob_m, out, impact) = solve_contact(problem, mobility, tip_velocity, tip_velocity_m)?;
     let lambda = out.impulse;
 
     // U⁺ = U* − M⁻¹Gᵀ Λ = U* + q6 Λ_t y0 − Λ_n yt.

@@ -432,21 +432,27 @@ pub(crate) fn with_detachment<T>(
 }
 
 /// The contact problem at the tip of a discretized arm (the FE model's and the
-/// geometrically exact link's), in rotating (t, n) components: the arm's tip `mobility`
-/// W (2×2), the tip velocity with the impressed impulses applied `tip_velocity`, the
-/// pre-event relative velocity `g_minus` = v_ob⁻ − v_tip⁻, the object's velocity and
-/// impressed impulse. Coulomb friction is the impact process of [`process`] with the full
-/// W; every other law is [`contact::solve`] with its velocity targets. Returns the contact
+/// geometrically exact link's), in the hub frame's rotating (t, n) components: the arm's
+/// tip `mobility` W (2×2), the tip velocity with the impressed impulses applied
+/// `tip_velocity` and without them `tip_velocity_before` (m/s); the object's velocity and
+/// impressed impulse are taken from `problem` and rotated. Coulomb friction is the impact
+/// process of [`process`] with the full W; every other law is [`contact::solve`] with its
+/// velocity targets. Returns the object's pre-event velocity (rotating), the contact
 /// impulse on the object and its velocity after the event, and the impact's report.
 pub(crate) fn solve_contact(
     problem: &ImpulseProblem,
     mobility: [[f64; 2]; 2],
     tip_velocity: [f64; 2],
-    g_minus: [f64; 2],
-    object_velocity: [f64; 2],
-    object_impulse: [f64; 2],
-) -> Result<(contact::ContactOutput, Option<Impact>), ImpulseError> {
-    Ok(match coulomb(problem.event.contact) {
+    tip_velocity_before: [f64; 2],
+) -> Result<([f64; 2], contact::ContactOutput, Option<Impact>), ImpulseError> {
+    let q1 = problem.state.joint_angle;
+    let object_velocity = crate::model::to_rotating(q1, problem.object.velocity);
+    let g_minus = [
+        object_velocity[0] - tip_velocity_before[0],
+        object_velocity[1] - tip_velocity_before[1],
+    ];
+    let object_impulse = crate::model::to_rotating(q1, problem.event.impulses.object);
+    let (out, impact) = match coulomb(problem.event.contact) {
         Some((friction, restitution, law)) => {
             let c = process::solve_coulomb(&process::CoulombInput {
                 arm_mobility: mobility,
@@ -478,7 +484,8 @@ pub(crate) fn solve_contact(
             })?,
             None,
         ),
-    })
+    };
+    Ok((object_velocity, out, impact))
 }
 
 /// (μ, e, law) of a Coulomb collision, `None` for every other contact.
