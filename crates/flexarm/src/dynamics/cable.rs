@@ -7,7 +7,7 @@
 //! Gerstmayr & Irschik, J. Sound Vib. 318 (2008) 461–487).
 //!
 //! `model = "geometrically_exact"` runs it through the shared finite-motion driver
-//! ([`crate::dynamics::simulate`]: Karnopp friction with the stick reset
+//! ([`crate::dynamics::simulate()`]: Karnopp friction with the stick reset
 //! [`CableEquations::hub_velocity_reset`], control, prescribed hub motion, sampling, the
 //! W and A balances, RADAU5 with the O(N) solves below) after an event solved on the cable
 //! itself ([`crate::impulse::cable`]); `tests/geometrically_exact.rs` checks it there.

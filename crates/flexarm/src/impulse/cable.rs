@@ -20,11 +20,13 @@
 //!   nodal pair of X).
 //! * Contact: the tip velocity in the hub frame's (t, n) = (e, e⊥) components is
 //!   G ṗ (G the rows e·ṙ_N, e⊥·ṙ_N), the arm's tip mobility W = G M⁻¹ Gᵀ (two impulse
-//!   responses, 2×2 symmetric), and the contact problem is the FE model's:
-//!   [`super::contact::solve`], or the Coulomb impact process of [`super::process`] with
-//!   this W. Unlike the FE model the tangential direction is mobile at the straight
-//!   configuration too (the axial stretch of the link; W_tt ≈ 1/(ρAl + m_e)·(…) from the
-//!   axial mass), and it couples to the normal one when the link is bent.
+//!   responses, 2×2 symmetric), and the contact problem is the FE model's (the same
+//!   `solve_contact` of the [module](super): the velocity targets of the contact law, or
+//!   the Coulomb impact process of [`super::process`] with this W). Unlike the FE model
+//!   the tangential direction is mobile at the straight configuration too (the link's
+//!   axial coordinates are free during the impulse: W_tt ≈ 1/(ρAl + m_e)), and it couples
+//!   to the normal one when the link is bent (`tests/geometrically_exact.rs` measures
+//!   what that does to a stick collision).
 //! * Joint reaction: the change of the arm's linear momentum P = Σ_k (∫ρA S_k) Ẋ_k +
 //!   m_e ṙ_N minus the external impulses on it (−Λ at the tip, the impressed tip and
 //!   distributed impulses).
