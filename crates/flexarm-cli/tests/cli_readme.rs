@@ -10,8 +10,24 @@
 mod common;
 
 use common::scratch;
+use std::ffi::OsStr;
 use std::path::Path;
-use std::process::Command;
+use std::process::{Command, Output};
+
+/// Runs `flexarm` with `args` in `dir` and requires it to succeed (its stderr otherwise).
+fn flexarm<I: IntoIterator<Item = S>, S: AsRef<OsStr>>(args: I, dir: &Path) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexarm"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        out.status.success(),
+        "flexarm: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
 
 fn readme() -> String {
     std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md"))
@@ -79,16 +95,7 @@ fn the_readme_example_outputs_are_what_the_commands_print() {
     );
     for (i, (args, shown)) in blocks.iter().enumerate() {
         let dir = scratch("readme", &format!("block{i}"));
-        let out = Command::new(env!("CARGO_BIN_EXE_flexarm"))
-            .args(args)
-            .current_dir(&dir)
-            .output()
-            .expect("the binary runs");
-        assert!(
-            out.status.success(),
-            "flexarm {args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let out = flexarm(args, &dir);
         let printed = String::from_utf8_lossy(&out.stdout);
         let printed: Vec<&str> = printed.lines().map(str::trim_end).collect();
         for line in shown {
@@ -136,15 +143,13 @@ fn every_summary_key_is_documented() {
         .collect();
     let dir = scratch("readme", "summary");
     let out_dir = dir.join("out");
-    let out = Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .args(["simulate", "--out"])
-        .arg(&out_dir)
-        .output()
-        .expect("the binary runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    flexarm(
+        [
+            OsStr::new("simulate"),
+            OsStr::new("--out"),
+            out_dir.as_os_str(),
+        ],
+        &dir,
     );
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).unwrap()).unwrap();
@@ -170,23 +175,18 @@ fn sweep_json_gives_every_columns_unit_and_meaning() {
     let dir = scratch("readme", "sweep");
     let out_dir = dir.join("out");
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-capture.toml");
-    let out = Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .arg("sweep")
-        .arg(&scenario)
-        .args([
-            "--set",
-            "object.velocity.1=-0.8:-0.6:2",
-            "--set",
-            "arm.tip_mass=0.5:0.6:2",
-            "--out",
-        ])
-        .arg(&out_dir)
-        .output()
-        .expect("the binary runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    flexarm(
+        [
+            OsStr::new("sweep"),
+            scenario.as_os_str(),
+            OsStr::new("--set"),
+            OsStr::new("object.velocity.1=-0.8:-0.6:2"),
+            OsStr::new("--set"),
+            OsStr::new("arm.tip_mass=0.5:0.6:2"),
+            OsStr::new("--out"),
+            out_dir.as_os_str(),
+        ],
+        &dir,
     );
     let csv = std::fs::read_to_string(out_dir.join("sweep.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();

@@ -1,6 +1,8 @@
 //! The geometrically exact link (`dynamics::cable`, issue 12) against independent
 //! references: the conservation laws of a free hub, the `stiffened` model on the
-//! Kane–Ryan–Banerjee spin-up, and the `linear` model on slow captures.
+//! Kane–Ryan–Banerjee spin-up, integrated directly (RADAU5 on `CableSystem`). The
+//! comparisons with `linear` on captures run through the driver, in
+//! `tests/geometrically_exact.rs`.
 //!
 //! Long runs: `cargo test -p flexarm --test cable_link --release -- --nocapture`
 //! (the measurements print their numbers).
@@ -102,64 +104,6 @@ fn compare_tip(
         fe.samples.len()
     );
     (diff, peak_fe, peak_cable)
-}
-
-/// A paper capture at object speed `speed` (m/s), no friction, no damping: the `linear`
-/// run and the cable's from the same post-capture state.
-fn capture(speed: f64, elements: usize, duration: f64) -> (f64, f64, f64, Stats) {
-    let mut s = Scenario::paper();
-    s.problem.object.velocity = [0.0, -speed];
-    s.motion.friction = None;
-    s.motion.damping = None;
-    s.motion.settings.duration = duration;
-    let linear = run_fe(&s, elements, Model::Linear);
-    let (q, v) = initial_state(&s.problem, elements, &s.motion).unwrap();
-    let tip_mass = s.problem.arm.tip_mass + s.problem.object.mass().unwrap_or(0.0);
-    let eq =
-        CableEquations::new(&s.problem.arm, tip_mass, elements, CableOptions::default()).unwrap();
-    let (p, pv) = eq.state_from_linear(&q, &v).unwrap();
-    let mut sys = CableSystem::new(eq.clone(), CableDrive::Torque(0.0));
-    let dt = 1.0 / s.motion.settings.sample_rate;
-    // The tip impulse excites every FE mode and nothing damps them: RADAU5 resolves the
-    // highest (≈ 3e4 rad/s at N = 10), so its steps are a few µs; rtol 1e-7 keeps the
-    // integration error (≈ 1e-7 of the peak) far below the differences measured.
-    let (samples, stats) = run_cable(&mut sys, &p, &pv, duration, dt, 1e-7);
-    let (diff, peak_fe, peak_cable) = compare_tip(&eq, &samples, &linear);
-    (diff, peak_fe, peak_cable, stats)
-}
-
-/// Slow capture (0.1 m/s, w_max/l ≈ 0.002): the regimes join — the cable agrees with
-/// `linear` (the issue's peer: 0.02 %). Measured: see the eprintln.
-#[test]
-#[ignore = "measurement (minutes on 2 cores): the driver's checks of the same physics are in tests/geometrically_exact.rs"]
-fn slow_capture_agrees_with_linear() {
-    let (diff, peak_fe, peak_cable, stats) = capture(0.1, 10, 1.0);
-    let rel = diff / peak_fe;
-    eprintln!(
-        "capture 0.1 m/s, N = 10, 1 s: max |Δw| = {diff:.3e} m = {:.4} % of linear's peak {peak_fe:.6e} m (cable {peak_cable:.6e}); radau5 steps {} rejected {} f {}",
-        100.0 * rel,
-        stats.accepted,
-        stats.rejected,
-        stats.evaluations
-    );
-    assert!(rel < 1e-3, "{:.4} %", 100.0 * rel);
-}
-
-/// The paper's capture speed, 0.76 m/s: the difference to `linear` (the issue: linear is
-/// 0.41 % off the peer there).
-#[test]
-#[ignore = "measurement (minutes on 2 cores): the driver's checks of the same physics are in tests/geometrically_exact.rs"]
-fn paper_capture_difference_to_linear() {
-    let (diff, peak_fe, peak_cable, stats) = capture(0.76, 10, 1.0);
-    let rel = diff / peak_fe;
-    eprintln!(
-        "capture 0.76 m/s, N = 10, 1 s: max |Δw| = {diff:.3e} m = {:.3} % of linear's peak {peak_fe:.6e} m (cable {peak_cable:.6e}); radau5 steps {} f {}",
-        100.0 * rel,
-        stats.accepted,
-        stats.evaluations
-    );
-    // The geometric nonlinearity is second order in w/l ≈ 0.015: of the order of a percent.
-    assert!(rel < 0.02, "{:.3} %", 100.0 * rel);
 }
 
 /// Free hub, no damping, a large-amplitude motion (the post-capture state of a 10 m/s
