@@ -178,3 +178,66 @@ fn bad_input_is_a_one_line_error_with_exit_status_2() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--without-object"));
     assert!(flexarm(&["modes", p, "--without-object"]).status.success());
 }
+
+/// A scenario with `model = "geometrically_exact"` adds the cable's modes on the same mesh:
+/// at rest its bending frequencies are the FE ones, its axial ones those of the bar with the
+/// tip mass, (kl) tan(kl) = ρAl/m; spinning, its bending modes soften below `stiffened`'s
+/// by the real EA's stretch and Coriolis.
+#[test]
+fn the_geometrically_exact_link_adds_its_modes() {
+    let dir = common::scratch("modes", "cable");
+    let path = dir.join("cable.toml");
+    let text = paper_text()
+        .replace("model = \"linear\"", "model = \"geometrically_exact\"")
+        .replace("mass_coefficient = 0.2", "mass_coefficient = 0.0");
+    assert!(
+        text.contains("\"geometrically_exact\"          #"),
+        "the paper scenario changed"
+    );
+    std::fs::write(&path, text).unwrap();
+    let args = [
+        "modes",
+        path.to_str().unwrap(),
+        "--json",
+        "--count",
+        "3",
+        "--spin-rate",
+        "20",
+    ];
+    let v = json(&args);
+    let c = &v["geometrically_exact"];
+    let ea = c["axial_rigidity"].as_f64().unwrap();
+    assert!((ea - 6.5e10 * 3.175e-4).abs() < 1e-6 * ea);
+    for key in ["joint_locked", "joint_free"] {
+        for d in numbers(&c[key]["bending_vs_finite_element"]) {
+            assert!(d.abs() < 3e-11, "{key}: {d}");
+        }
+        let axial = numbers(&c[key]["axial"]);
+        // z tan z = ρAl/m, m = 1.05 kg: the first root by bisection.
+        let ratio = 0.874 * 0.725 / 1.05;
+        let (mut a, mut b) = (0.0_f64, std::f64::consts::FRAC_PI_2 - 1e-15);
+        for _ in 0..200 {
+            let z = 0.5 * (a + b);
+            if z * z.tan() < ratio { a = z } else { b = z }
+        }
+        let exact = 0.5 * (a + b) / 0.725 * (ea / 0.874).sqrt() / std::f64::consts::TAU;
+        assert!(
+            (axial[0] - exact).abs() < 1e-9 * exact,
+            "{key}: {} vs {exact}",
+            axial[0]
+        );
+    }
+    let spin = &c["spinning"];
+    assert!(spin["root_strain"].as_f64().unwrap() > 1e-5);
+    for d in numbers(&spin["bending_vs_finite_element"]) {
+        assert!(d < -1e-6 && d > -1e-3, "{d}");
+    }
+    let text_args: Vec<&str> = args.iter().copied().filter(|a| *a != "--json").collect();
+    let out = common::flexarm(&text_args);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("Geometrically exact link (ANCF cable, EA = 2.06375e7 N)"),
+        "{text}"
+    );
+    assert!(text.contains("spinning, hub driven: root strain"), "{text}");
+}

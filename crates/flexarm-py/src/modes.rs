@@ -6,6 +6,7 @@
 
 use crate::errors::{guarded, key_error, solver_error};
 use crate::scenario::{PyScenario, check_elements};
+use flexarm::dynamics::equations::Model;
 use flexarm::modes::ModalBeam;
 use flexarm::modes::compare::{MAX_SPIN_PARAMETER, excessive_spin, study, tip_mass_after_event};
 use pyo3::prelude::*;
@@ -45,7 +46,9 @@ fn modes_json(
             ));
         }
     }
-    let modes = study(beam, carried, n, count, spin_rate)
+    let cable =
+        (scenario.motion.settings.model == Model::GeometricallyExact).then_some(&problem.arm);
+    let modes = study(beam, carried, n, count, spin_rate, cable)
         .map_err(|e| solver_error(&format!("{source}: {}", e.step), e.cause.to_string()))?;
     Ok(modes.json(source))
 }

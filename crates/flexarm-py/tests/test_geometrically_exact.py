@@ -36,3 +36,16 @@ def test_the_exact_link_joins_linear_at_the_papers_speed():
     assert np.abs(exact.tip_deflection - linear.tip_deflection).max() < 0.01 * peak
     assert exact.summary["energy_balance_error"] < 1e-6
     assert exact.summary["warnings"] == []
+
+
+def test_modes_of_the_exact_link_come_with_its_model():
+    s = short_paper("geometrically_exact")
+    m = flexarm.modes(s, count=3, spin_rate=20.0)
+    c = m["geometrically_exact"]
+    assert c["axial_rigidity"] == pytest.approx(6.5e10 * 3.175e-4, rel=1e-12)
+    # at rest the bending modes are the FE link's, spinning they soften a little
+    assert np.abs(c["joint_locked"]["bending_vs_finite_element"]).max() < 3e-11
+    assert np.all(np.array(c["spinning"]["bending_vs_finite_element"]) < 0.0)
+    assert c["spinning"]["root_strain"] > 0.0
+    assert len(c["joint_free"]["axial"]) == 3
+    assert "geometrically_exact" not in flexarm.modes(short_paper("linear"), count=2)

@@ -15,10 +15,12 @@ use super::{apply_elements, load_scenario};
 use crate::format::{num, opt, table};
 use crate::plot::{Chart, Series, write_png_and_svg};
 use anyhow::{Context, Result, bail};
+use flexarm::dynamics::equations::Model;
+use flexarm::modes::cable::{CableModes, ModeKind};
 use flexarm::modes::compare::{
     Comparison, MAX_SPIN_PARAMETER, excessive_spin, study, tip_mass_after_event,
 };
-use flexarm::modes::{ModalBeam, Root, mode_shape};
+use flexarm::modes::{FeModes, ModalBeam, Root, mode_shape};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `flexarm modes`.
@@ -104,7 +106,8 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         .map(crate::output::OutputDir::lock)
         .transpose()?;
     let count = args.count;
-    let modes = study(beam, carried, n, count, args.spin_rate).map_err(|e| {
+    let cable = (scenario.motion.settings.model == Model::GeometricallyExact).then_some(arm);
+    let modes = study(beam, carried, n, count, args.spin_rate, cable).map_err(|e| {
         let cause = anyhow::Error::new(e.cause);
         cause.context(format!("{source}: {}", e.step))
     })?;
@@ -192,6 +195,23 @@ pub fn run(args: &ModesArgs) -> Result<()> {
             .collect();
         print!("{}", table(&header, &rows));
     }
+    if let Some(c) = &modes.geometrically_exact {
+        println!(
+            "\nGeometrically exact link (ANCF cable, EA = {} N) on the same mesh, about its \
+             relative equilibrium; bending against the FE frequencies of the same problem",
+            num(c.axial_rigidity, 6)
+        );
+        let mut parts = vec![
+            ("joint locked", &c.joint_locked, &locked.fe),
+            ("joint free", &c.joint_free, &free.fe),
+        ];
+        if let (Some(cs), Some((_, s))) = (&c.spinning, &modes.spinning) {
+            parts.push(("spinning, hub driven", cs, &s.fe));
+        }
+        for (what, cm, fe) in parts {
+            print_cable(what, cm, fe);
+        }
+    }
     if let Some(dir) = &args.out {
         println!(
             "\nmode shapes written to {}",
@@ -199,6 +219,32 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// One problem of the geometrically exact link: bending (with the difference to the FE
+/// model) and axial frequencies side by side, and the equilibrium's stretch.
+fn print_cable(what: &str, modes: &CableModes, fe: &FeModes) {
+    let eq = &modes.equilibrium;
+    println!(
+        "\n{what}: root strain {}, elongation {} m",
+        num(eq.root_strain, 4),
+        num(eq.tip_stretch, 4)
+    );
+    let bending = modes.frequencies_hz(ModeKind::Bending);
+    let axial = modes.frequencies_hz(ModeKind::Axial);
+    let fe = fe.frequencies_hz();
+    let rows: Vec<Vec<String>> = (0..bending.len())
+        .map(|i| {
+            vec![
+                (i + 1).to_string(),
+                num(bending[i], 10),
+                num((bending[i] - fe[i]) / fe[i], 3),
+                axial.get(i).map_or_else(|| "-".to_string(), |f| num(*f, 8)),
+            ]
+        })
+        .collect();
+    let header = ["mode", "bending (Hz)", "vs FE", "axial (Hz)"];
+    print!("{}", table(&header, &rows));
 }
 
 /// Points per mode-shape curve.

@@ -10,7 +10,8 @@
 //! ([`crate::dynamics::simulate()`]: Karnopp friction with the stick reset
 //! [`CableEquations::hub_velocity_reset`], control, prescribed hub motion, sampling, the
 //! W and A balances, RADAU5 with the O(N) solves below) after an event solved on the cable
-//! itself ([`crate::impulse::cable`]); `tests/geometrically_exact.rs` checks it there.
+//! itself ([`crate::impulse::cable`]); `tests/geometrically_exact.rs` checks it there. Its
+//! modes about the spinning, stretched state are [`crate::modes::cable`].
 //!
 //! # Kinematics
 //! N cubic Hermite elements of length h = l/N; per node i the position r_i and the slope

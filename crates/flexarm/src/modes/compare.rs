@@ -18,10 +18,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use super::cable::{CableHub, CableModes, CableModesError, ModeKind, cable_modes};
 use super::{
     FeModes, FeModesError, FeProblem, ModalBeam, ModesError, Root, fe_modes, natural_frequencies,
     rotating_frequencies,
 };
+use crate::dynamics::cable::{CableEquations, CableOptions, default_axial_rigidity};
 use crate::impulse::convergence::observed_order;
 use crate::impulse::{Contact, ImpulseProblem};
 use crate::model::Arm;
@@ -149,6 +151,45 @@ pub struct ModesStudy {
     /// The arm spinning steadily at the spin rate (rad/s), hub driven, in-plane modes in
     /// the rotating frame.
     pub spinning: Option<(f64, Comparison)>,
+    /// The geometrically exact link's modes on the same mesh (when asked for).
+    pub geometrically_exact: Option<CableStudy>,
+}
+
+/// The geometrically exact link (ANCF cable, [`super::cable`]) on the study's mesh: the
+/// same three problems about its relative equilibrium, its bending frequencies against the
+/// FE (`linear`/`stiffened`) ones and its axial frequencies.
+#[derive(Debug, Clone)]
+pub struct CableStudy {
+    /// Axial rigidity EA of the cable, N.
+    pub axial_rigidity: f64,
+    /// At rest, hub held.
+    pub joint_locked: CableModes,
+    /// At rest, hub free.
+    pub joint_free: CableModes,
+    /// Spinning steadily, hub driven (the study's spin rate).
+    pub spinning: Option<CableModes>,
+}
+
+impl CableStudy {
+    /// One problem as JSON: `bending` and `axial` (Hz), `bending_vs_finite_element` (the
+    /// relative difference to `fe`'s frequencies), `transverse_fraction` (bending modes,
+    /// then axial), `root_strain` and `tip_stretch` (m) of the equilibrium.
+    fn problem_json(modes: &CableModes, fe: &FeModes) -> Value {
+        let bending = modes.frequencies_hz(ModeKind::Bending);
+        let versus: Vec<f64> = bending
+            .iter()
+            .zip(fe.frequencies_hz())
+            .map(|(a, b)| (a - b) / b)
+            .collect();
+        json!({
+            "bending": bending,
+            "axial": modes.frequencies_hz(ModeKind::Axial),
+            "bending_vs_finite_element": versus,
+            "transverse_fraction": modes.modes.iter().map(|m| m.transverse_fraction).collect::<Vec<_>>(),
+            "root_strain": modes.equilibrium.root_strain,
+            "tip_stretch": modes.equilibrium.tip_stretch,
+        })
+    }
 }
 
 /// The cause of a failed [`study`].
@@ -160,6 +201,9 @@ pub enum StudyCause {
     /// A finite-element solve failed.
     #[error(transparent)]
     Fe(#[from] FeModesError),
+    /// A solve of the geometrically exact link failed.
+    #[error(transparent)]
+    Cable(CableModesError),
 }
 
 /// A failed [`study`]: which solve (e.g. `joint-locked FE modes`) and why.
@@ -168,21 +212,30 @@ pub enum StudyCause {
 pub struct StudyError {
     /// The solve that failed: `exact Locked frequencies`, `joint-locked FE modes`,
     /// `exact Free frequencies`, `joint-free FE modes`, `exact rotating-beam
-    /// frequencies` or `spinning FE modes`.
+    /// frequencies`, `spinning FE modes` or `geometrically exact modes`.
     pub step: &'static str,
     /// Its error.
     pub cause: StudyCause,
 }
 
+impl From<CableModesError> for StudyCause {
+    fn from(e: CableModesError) -> Self {
+        Self::Cable(e)
+    }
+}
+
 /// The modes study of `beam` with `n` elements and `count` modes per problem, and with
 /// `spin_rate` (rad/s, checked beforehand with [`excessive_spin`]) the spinning arm.
-/// `object_carried` is only recorded.
+/// `object_carried` is only recorded. With `geometrically_exact` (the arm, for the cable's
+/// EA, [`default_axial_rigidity`]) also the geometrically exact link's modes on the same
+/// mesh ([`CableStudy`]; at most [`super::cable::MAX_CABLE_MODAL_ELEMENTS`] elements).
 pub fn study(
     beam: ModalBeam,
     object_carried: bool,
     n: usize,
     count: usize,
     spin_rate: Option<f64>,
+    geometrically_exact: Option<&Arm>,
 ) -> Result<ModesStudy, StudyError> {
     let failed = |step: &'static str| move |e: StudyCause| StudyError { step, cause: e };
     let exact = |root: Root, step: &'static str| {
@@ -213,6 +266,27 @@ pub fn study(
             .map(|c| (spin_rate, c))
         })
         .transpose()?;
+    let geometrically_exact = geometrically_exact
+        .map(|arm| {
+            let axial_rigidity = default_axial_rigidity(arm);
+            let options = CableOptions {
+                axial_rigidity: Some(axial_rigidity),
+                damping: None,
+            };
+            let step = "geometrically exact modes";
+            let mut eq = CableEquations::new(arm, beam.tip_mass, n, options)
+                .map_err(|e| failed(step)(StudyCause::Cable(e.into())))?;
+            let mut solve = |spin: f64, hub: CableHub| {
+                cable_modes(&mut eq, spin, hub, count).map_err(|e| failed(step)(e.into()))
+            };
+            Ok(CableStudy {
+                axial_rigidity,
+                joint_locked: solve(0.0, CableHub::Driven)?,
+                joint_free: solve(0.0, CableHub::Free)?,
+                spinning: spin_rate.map(|w| solve(w, CableHub::Driven)).transpose()?,
+            })
+        })
+        .transpose()?;
     Ok(ModesStudy {
         beam,
         object_carried,
@@ -220,6 +294,7 @@ pub fn study(
         joint_locked,
         joint_free,
         spinning,
+        geometrically_exact,
     })
 }
 
@@ -227,8 +302,10 @@ impl ModesStudy {
     /// The study as the JSON object of `flexarm modes --json`, named `scenario`:
     /// `elements`, `order_elements` (N/2, null when N < 2), `tip_mass` (kg),
     /// `object_carried`, `joint_locked` and `joint_free` ([`Comparison::json`], the latter
-    /// with its `rigid_mode` when one was left out) and, when spinning, `spinning` (with
-    /// `spin_rate` in rad/s and `spin_parameter` λ).
+    /// with its `rigid_mode` when one was left out), when spinning, `spinning` (with
+    /// `spin_rate` in rad/s and `spin_parameter` λ) and, with the cable,
+    /// `geometrically_exact` (`axial_rigidity` in N and the problems of
+    /// [`CableStudy`], each against the FE frequencies of the same problem).
     pub fn json(&self, scenario: &str) -> Value {
         let n = self.elements;
         let mut v = json!({
@@ -253,6 +330,17 @@ impl ModesStudy {
             o["spin_rate"] = json!(spin_rate);
             o["spin_parameter"] = json!(self.beam.spin_parameter(*spin_rate));
             v["spinning"] = o;
+        }
+        if let Some(c) = &self.geometrically_exact {
+            let mut o = json!({
+                "axial_rigidity": c.axial_rigidity,
+                "joint_locked": CableStudy::problem_json(&c.joint_locked, &self.joint_locked.fe),
+                "joint_free": CableStudy::problem_json(&c.joint_free, &self.joint_free.fe),
+            });
+            if let (Some(cs), Some((_, s))) = (&c.spinning, &self.spinning) {
+                o["spinning"] = CableStudy::problem_json(cs, &s.fe);
+            }
+            v["geometrically_exact"] = o;
         }
         v
     }
@@ -293,13 +381,40 @@ mod tests {
         assert_eq!(v["order"].as_array().map(Vec::len), Some(2));
     }
 
+    /// With the cable the study adds its three problems, each against the FE frequencies of
+    /// the same problem: equal at rest (to the cable's rounding floor), a few 1e-5 apart
+    /// spinning at 20 rad/s (the real EA's stretch and Coriolis).
+    #[test]
+    fn the_study_adds_the_geometrically_exact_link() {
+        let arm = Arm::paper();
+        let beam = ModalBeam::of_arm(&arm, 1.05);
+        let s = study(beam, true, 6, 2, Some(20.0), Some(&arm)).unwrap();
+        let v = s.json("paper");
+        let c = &v["geometrically_exact"];
+        assert_eq!(c["axial_rigidity"], default_axial_rigidity(&arm));
+        for part in ["joint_locked", "joint_free"] {
+            for d in c[part]["bending_vs_finite_element"].as_array().unwrap() {
+                assert!(d.as_f64().unwrap().abs() < 3e-11, "{part}: {d}");
+            }
+            assert_eq!(c[part]["axial"].as_array().map(Vec::len), Some(2));
+        }
+        let spin = &c["spinning"];
+        assert!(spin["root_strain"].as_f64().unwrap() > 0.0);
+        for d in spin["bending_vs_finite_element"].as_array().unwrap() {
+            let d = d.as_f64().unwrap().abs();
+            assert!(d > 1e-9 && d < 1e-3, "{d}");
+        }
+        let e = study(beam, true, 200, 2, None, Some(&arm)).unwrap_err();
+        assert_eq!(e.step, "geometrically exact modes");
+    }
+
     #[test]
     fn the_study_names_its_parts_and_refuses_fast_spins() {
         let beam = ModalBeam::of_arm(&Arm::paper(), 1.05);
         let limit = MAX_SPIN_PARAMETER * beam.frequency_scale();
         assert_eq!(excessive_spin(&beam, 0.5 * limit), None);
         assert!(excessive_spin(&beam, 2.0 * limit).is_some_and(|l| l > MAX_SPIN_PARAMETER));
-        let s = study(beam, true, 10, 3, Some(1.0)).unwrap();
+        let s = study(beam, true, 10, 3, Some(1.0), None).unwrap();
         let v = s.json("paper");
         assert_eq!(v["scenario"], "paper");
         assert_eq!(v["order_elements"], 5);
@@ -307,7 +422,16 @@ mod tests {
         assert_eq!(v["object_carried"], true);
         assert_eq!(v["spinning"]["spin_rate"], 1.0);
         assert!(v["joint_free"]["rigid_mode"].is_object());
-        let e = study(ModalBeam::of_arm(&Arm::paper(), -1.0), false, 10, 3, None).unwrap_err();
+        assert!(v.get("geometrically_exact").is_none());
+        let e = study(
+            ModalBeam::of_arm(&Arm::paper(), -1.0),
+            false,
+            10,
+            3,
+            None,
+            None,
+        )
+        .unwrap_err();
         assert_eq!(e.step, "exact Locked frequencies");
     }
 }

@@ -10,6 +10,8 @@
 //!   [`FeProblem::Locked`], [`FeProblem::Free`], [`FeProblem::Spinning`]), a generalized
 //!   symmetric eigenproblem solved densely with nalgebra and refined, checked against the two
 //!   modules above.
+//! - [`cable`]: the geometrically exact link (ANCF cable) about its steadily spinning,
+//!   stretched state, hub driven or free: bending and axial modes with the Coriolis coupling.
 //! - [`compare`]: the modes study, FE against exact frequencies with errors and observed
 //!   orders (`flexarm modes` and the Python `flexarm.modes`).
 //!
@@ -34,6 +36,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod cable;
 pub mod compare;
 pub mod continuous;
 pub mod fe;
