@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const COLUMNS: [&str; 17] = [
+const COLUMNS: [&str; 19] = [
     "t",
     "joint_angle",
     "joint_rate",
@@ -23,6 +23,8 @@ const COLUMNS: [&str; 17] = [
     "object_y",
     "energy_balance",
     "momentum_balance",
+    "impacts",
+    "stop_torque",
 ];
 
 const PLOTS: [&str; 4] = ["tip-deflection", "joint-angle", "energy", "friction"];
@@ -569,4 +571,77 @@ fn exact_where_it_cannot_serve_exits_2_naming_the_key_or_the_option() {
     );
     assert!(!dir.join("never").exists());
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn joint_stops_list_their_impacts_and_count_them_in_the_trajectory() {
+    // The shipped scenario: two trains of sub-impacts, each ended by a plastic one.
+    let dir = scratch("joint-stop");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/joint-stop.toml");
+    let out_dir = dir.join("out");
+    let out = flexarm_in(
+        &dir,
+        &[
+            "simulate",
+            path.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("impacts              9 on the joint stops"),
+        "{stdout}"
+    );
+    let s = read_summary(&out_dir);
+    let impacts = s["impacts"].as_array().expect("a list");
+    assert_eq!(impacts.len(), 9, "{s}");
+    for i in impacts {
+        for key in [
+            "time",
+            "normal_impulse",
+            "tangential_impulse",
+            "energy_lost",
+        ] {
+            assert!(i[key].is_number(), "{i}");
+        }
+        assert!(["joint_min", "joint_max"].contains(&i["partner"].as_str().unwrap()));
+        assert!(["rebound", "held"].contains(&i["regime"].as_str().unwrap()));
+        assert!(number(i, "energy_lost") >= 0.0);
+    }
+    assert_eq!(impacts[4]["regime"], "held");
+    let (header, rows) = read_csv(&out_dir.join("trajectory.csv"));
+    assert_eq!(header, COLUMNS);
+    let count = header.iter().position(|h| h == "impacts").unwrap();
+    // The count never decreases and ends at the list's length.
+    assert!(rows.windows(2).all(|w| w[1][count] >= w[0][count]));
+    assert!(same(rows.last().unwrap()[count], 9.0));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_bad_stop_exits_2_naming_the_key() {
+    let dir = scratch("bad-stop");
+    for (stop, key) in [
+        ("kind = \"wall\"\nrestitution = 0.5", "stop[0].kind"),
+        (
+            "kind = \"joint\"\nmax_angle = 1.0\nrestitution = 1.5",
+            "stop[0].restitution",
+        ),
+    ] {
+        let path = scenario(&dir, "bad", &[]);
+        let text = std::fs::read_to_string(&path).unwrap() + "\n[[stop]]\n" + stop + "\n";
+        std::fs::write(&path, text).unwrap();
+        let out = flexarm_in(&dir, &["simulate", path.to_str().unwrap(), "--out", "o"]);
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(key) && err.contains("bad.toml"), "{err}");
+        assert!(!dir.join("o").exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -19,8 +19,10 @@
 //! * [`dynamics`]: the finite motion after the event — Lagrange's equations of the FE
 //!   arm with three kinetic-energy models (`linear`, the paper's Eq. 15, and Eq. 15 with
 //!   geometric stiffening), Karnopp stick–slip joint friction ([`friction`]), Rayleigh
-//!   damping, motor torques or a prescribed hub motion, integrated by [`integrate`]
-//!   (Hairer-faithful DOPRI5 and DOP853 with dense output and event location);
+//!   damping, motor torques or a prescribed hub motion, hard stops of the hub angle
+//!   with their impacts and persistent contact ([`dynamics::stops`]), integrated by
+//!   [`integrate`] (Hairer-faithful DOPRI5 and DOP853 with dense output and event
+//!   location);
 //! * [`modes`]: natural frequencies and mode shapes, exact (characteristic equations of
 //!   the beam with hub inertia and tip mass; the rotating beam) and FE;
 //! * [`scenario`]: TOML scenario files, validated with errors that name the key;

@@ -24,6 +24,8 @@
 //!   | `object_x`, `object_y` | m | object position, inertial |
 //!   | `energy_balance` | J | E − W − E(0), zero up to integration error |
 //!   | `momentum_balance` | kg m²/s | H − A − H(0), zero up to integration error |
+//!   | `impacts` | – | impacts on the joint stops so far (`[[stop]]`; 0 without) |
+//!   | `stop_torque` | N m | a joint stop's reaction on the hub while it holds the joint; 0 otherwise |
 //!
 //!   Numbers are printed in Rust's shortest round-trip form (plain, or with an
 //!   exponent outside [1e-4, 1e15)), so they read back bit for bit.
@@ -102,7 +104,7 @@ impl fmt::Display for Incomplete {
 impl std::error::Error for Incomplete {}
 
 /// The CSV columns, in order (units in the module docs).
-pub const COLUMNS: [&str; 17] = Sample::COLUMNS;
+pub const COLUMNS: [&str; 19] = Sample::COLUMNS;
 
 /// The plots, by file stem.
 pub const PLOTS: [&str; 4] = ["tip-deflection", "joint-angle", "energy", "friction"];
@@ -555,6 +557,21 @@ fn print_summary(
     ];
     for (k, v) in rows {
         let _ = writeln!(text, "  {k:<21}{v}");
+    }
+    if let Some(last) = s.impacts.last() {
+        let energy: f64 = s.impacts.iter().map(|i| i.energy_lost).sum();
+        let _ = writeln!(
+            text,
+            "  {:<21}{} on the joint stops, the last at t = {} s ({} J dissipated); {}",
+            "impacts",
+            s.impacts.len(),
+            num(last.time, 6),
+            num(energy, 3),
+            match s.held_from {
+                Some(t) => format!("held at the stop from t = {} s", num(t, 6)),
+                None => "not held at the end".into(),
+            }
+        );
     }
     if let Some(f) = &s.failure {
         let _ = writeln!(

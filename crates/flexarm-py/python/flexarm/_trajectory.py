@@ -30,8 +30,9 @@ class Trajectory:
     ``tip_deflection`` m, ``tip_rate`` m/s, ``kinetic_energy`` J, ``strain_energy`` J,
     ``angular_momentum`` kg m²/s, ``friction_torque`` N m, ``stuck`` (bool),
     ``motor_torque`` N m, ``root_moment`` N m, ``tip_shear`` N, ``object_x``,
-    ``object_y`` m, ``energy_balance`` J, ``momentum_balance`` kg m²/s.
-    ``summary`` is the dict of ``summary.json``.
+    ``object_y`` m, ``energy_balance`` J, ``momentum_balance`` kg m²/s, ``impacts``
+    (impacts on the joint stops so far), ``stop_torque`` N m (a joint stop's reaction
+    while it holds the joint). ``summary`` is the dict of ``summary.json``.
     """
 
     t: np.ndarray
@@ -51,6 +52,8 @@ class Trajectory:
     object_y: np.ndarray
     energy_balance: np.ndarray
     momentum_balance: np.ndarray
+    impacts: np.ndarray
+    stop_torque: np.ndarray
     summary: Dict[str, Any]
 
     def __init__(self, columns: Tuple[List[str], bytearray, bytearray], summary: Dict[str, Any]) -> None:

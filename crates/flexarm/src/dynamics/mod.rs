@@ -9,10 +9,12 @@ pub(crate) mod newton;
 pub(crate) mod peaks;
 pub mod settings;
 pub mod simulate;
+pub mod stops;
 
 pub use equations::{ArmEquations, Damping, Hub, HubResult, Model};
 pub use settings::{
-    Control, FiniteMotion, HubMotion, InitialState, Integrator, Propagation, SimulationSettings,
+    Control, FiniteMotion, HubMotion, InitialState, Integrator, JointStop, Propagation,
+    SimulationSettings,
 };
 pub use simulate::{
     Failure, MAX_TIP_MASS_RATIO, Sample, SimulationError, SimulationRun, Summary, initial_state,

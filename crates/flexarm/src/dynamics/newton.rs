@@ -328,7 +328,7 @@ impl ArmNewton {
         let (locked, viscous) = match sys.joint {
             Joint::Free => (false, 0.0),
             Joint::Friction(JointMode::Slip(_)) => (false, sys.friction.map_or(0.0, |f| f.viscous)),
-            Joint::Friction(JointMode::Stick) | Joint::Driven => (true, 0.0),
+            Joint::Friction(JointMode::Stick) | Joint::Held(_) | Joint::Driven => (true, 0.0),
         };
         self.locked = locked;
         self.tau_q = if locked { 0.0 } else { -kp };
@@ -574,7 +574,7 @@ impl StiffSystem for StiffArm<'_> {
                 system.drive = match self.sys.joint {
                     Joint::Free | Joint::Friction(JointMode::Slip(_)) => CableDrive::Torque(0.0),
                     // A held hub: q̈1 is given (its value does not enter the Jacobian).
-                    Joint::Friction(JointMode::Stick) | Joint::Driven => {
+                    Joint::Friction(JointMode::Stick) | Joint::Held(_) | Joint::Driven => {
                         CableDrive::Prescribed(HubMotion::Free)
                     }
                 };

@@ -235,6 +235,27 @@ impl Control {
     }
 }
 
+/// A hard stop of the hub angle q1 (`[[stop]] kind = "joint"`): the unilateral
+/// constraints q1 ≤ `max_angle` and q1 ≥ `min_angle`, with Newton's restitution on the hub
+/// rate at each impact ([`crate::dynamics::stops`]). At least one bound is given.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct JointStop {
+    /// Lower bound of q1, rad (None: no lower stop).
+    pub min_angle: Option<f64>,
+    /// Upper bound of q1, rad (None: no upper stop). Above `min_angle`.
+    pub max_angle: Option<f64>,
+    /// Newton's coefficient e on the hub rate, q̇1⁺ = −e q̇1⁻, in [0, 1].
+    pub restitution: f64,
+    /// Rebound rate below which an impact is taken as plastic and the joint held at the
+    /// stop, rad/s (> 0; with `[friction]` at least its stick band). Default: `friction.stick_band` with `[friction]`, else
+    /// [`DEFAULT_REST_RATE`] (see [`crate::dynamics::stops`], "Persistent contact").
+    pub rest_rate: f64,
+}
+
+/// Rebound rate below which a frictionless joint is held at its stop, rad/s (the
+/// default of `stop.rest_rate` without `[friction]`; with it, the Karnopp band).
+pub const DEFAULT_REST_RATE: f64 = 1e-6;
+
 /// Everything about the finite motion in a scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct FiniteMotion {
@@ -248,6 +269,9 @@ pub struct FiniteMotion {
     pub hub: HubMotion,
     /// Motor torque (None: no motor torque).
     pub control: Option<Control>,
+    /// Hard stops of the hub angle (None: the joint turns without limit).
+    #[serde(default)]
+    pub joint_stop: Option<JointStop>,
 }
 
 impl FiniteMotion {

@@ -17,13 +17,26 @@
 //! each switch restarts the integrator at the located event, so the step-size control
 //! never has to grind through a discontinuity of the right-hand side. A prescribed hub
 //! motion restarts at its switch time (end of the spin-up).
+//!
+//! Joint stops (`[[stop]]`, [`crate::dynamics::stops`]): in every moving mode the gaps
+//! g₃ = θ_max − q1 and g₄ = q1 − θ_min (falling) locate the impacts, applied by the same
+//! hub reset to the rate −e q̇1⁻ (or 0 for a plastic one) and booked in A and W; the mode
+//! `Held(side)` is the stuck mode with the stop holding the hub (q̈1 = 0, the stop's
+//! reaction R = τ_hold − τ_motor, friction none), left at its event g₅ = σR (rising) for
+//! the Karnopp mode at rest, or free without friction. A breakaway or a band entry at a
+//! stop the arm pushes into holds the joint at once. One state machine serves every
+//! propagator: each only locates the driver's events.
 
 use super::cable::{CableEquations, CableError, CableOptions};
 use super::equations::{ArmEquations, Hub, HubResult, Model};
 use super::exact::{ExactError, ExactPropagator};
 use super::newton::Radau5Propagator;
 use super::peaks::{MARGIN, PeakSearch, TipTerms};
-use super::settings::{Control, FiniteMotion, HubMotion, InitialState, Propagation};
+use super::settings::{Control, FiniteMotion, HubMotion, InitialState, JointStop, Propagation};
+use super::stops::{
+    self, GAP_MAX_EVENT, GAP_MIN_EVENT, Impact, ImpactRegime, MAX_IMPACTS, MIN_IMPACT_INTERVAL,
+    MIN_REBOUND_EXCURSION, RELEASE_EVENT, StopSide,
+};
 use crate::beam::BandedError;
 use crate::friction::{Friction, JointMode};
 use crate::impulse::{
@@ -67,6 +80,10 @@ pub const DEFLECTION_WARNING_FRACTION: f64 = 0.1;
 /// (0.1) gets a warning — the mass matrix approaches singularity (≤ 0: it has lost its
 /// definiteness, and the joint acceleration its meaning).
 pub const HUB_INERTIA_WARNING_RATIO: f64 = 0.1;
+
+/// A hub angle beyond a joint stop by more than this at a sample (rad) gets a warning in
+/// [`Summary::warnings`]: the located impacts leave it within rounding of the stop.
+pub const PENETRATION_WARNING: f64 = 1e-9;
 
 /// Errors that prevent a simulation from starting. Each message includes its cause's
 /// text (none is a `source()`, so that a printed error chain says it once and a plain
@@ -206,10 +223,11 @@ pub(crate) struct ArmOutputs {
     pub kinetic_energy: f64,
     pub strain_energy: f64,
     pub angular_momentum: f64,
-    /// Hub torque acting (all of it), its friction and motor parts, N m.
+    /// Hub torque acting (all of it), its friction, motor and stop parts, N m.
     pub hub_torque: f64,
     pub friction_torque: f64,
     pub motor_torque: f64,
+    pub stop_torque: f64,
     /// The quadratures W, J, and A, N m s.
     pub work: f64,
     pub angular_impulse: f64,
@@ -283,12 +301,17 @@ pub struct Sample {
     pub energy_balance: f64,
     /// H(t) − A(t) − H(0), kg m²/s: zero up to integration error.
     pub momentum_balance: f64,
+    /// Impacts on the joint stops so far (`[[stop]]`; 0 without stops).
+    pub impacts: usize,
+    /// Reaction torque of a joint stop on the hub while it holds the joint (persistent
+    /// contact, [`crate::dynamics::stops`]), N m; 0 otherwise.
+    pub stop_torque: f64,
 }
 
 impl Sample {
     /// The columns of a trajectory table (the CLI's `trajectory.csv`, the Python
     /// package's arrays), in order; units as in the field docs.
-    pub const COLUMNS: [&'static str; 17] = [
+    pub const COLUMNS: [&'static str; 19] = [
         "t",
         "joint_angle",
         "joint_rate",
@@ -306,13 +329,15 @@ impl Sample {
         "object_y",
         "energy_balance",
         "momentum_balance",
+        "impacts",
+        "stop_torque",
     ];
 
     /// The index of the one non-numeric column, `stuck` (0/1), in [`Sample::COLUMNS`].
     pub const STUCK_COLUMN: usize = 9;
 
     /// The numeric columns' values: [`Sample::COLUMNS`] without `stuck`, in order.
-    pub fn numbers(&self) -> [f64; 16] {
+    pub fn numbers(&self) -> [f64; 18] {
         [
             self.t,
             self.joint_angle,
@@ -330,6 +355,8 @@ impl Sample {
             self.object_position[1],
             self.energy_balance,
             self.momentum_balance,
+            self.impacts as f64,
+            self.stop_torque,
         ]
     }
 }
@@ -416,6 +443,12 @@ pub struct Summary {
     pub stick_resets: usize,
     /// Sum of |reset impulse|, N m s.
     pub reset_impulse_total: f64,
+    /// The impacts on the joint stops, in time order ([`crate::dynamics::stops`]): the
+    /// last one of an accumulating series is plastic, regime "held".
+    pub impacts: Vec<Impact>,
+    /// Time from which the joint stays held at a stop to the end, s (None: it does not
+    /// end held).
+    pub held_from: Option<f64>,
     /// E(0), J.
     pub initial_energy: f64,
     /// E at the end, J.
@@ -465,6 +498,16 @@ pub(crate) enum Joint {
     Friction(JointMode),
     /// Prescribed motion.
     Driven,
+    /// Held at a joint stop (persistent contact): q1 fixed, q̇1 = 0, the stop's reaction
+    /// holds it ([`crate::dynamics::stops`]).
+    Held(StopSide),
+}
+
+impl Joint {
+    /// Whether the hub is at rest with q1 fixed (stuck by friction or held by a stop).
+    pub(crate) fn is_locked(self) -> bool {
+        matches!(self, Joint::Friction(JointMode::Stick) | Joint::Held(_))
+    }
 }
 
 /// The arm as an ODE system.
@@ -486,6 +529,8 @@ pub(crate) struct ArmSystem {
     pub(crate) control: Option<Control>,
     pub(crate) hub: HubMotion,
     pub(crate) joint: Joint,
+    /// The joint stops (None: none).
+    pub(crate) stop: Option<JointStop>,
     acc: Vec<f64>,
 }
 
@@ -495,6 +540,8 @@ struct Evaluation {
     result: HubResult,
     friction: f64,
     motor: f64,
+    /// The stop's reaction torque (held joint), N m.
+    stop: f64,
 }
 
 impl ArmSystem {
@@ -516,8 +563,15 @@ impl ArmSystem {
             control,
             hub,
             joint,
+            stop: None,
             acc: vec![0.0; n],
         }
+    }
+
+    /// The same arm with the joint stops `stop`.
+    pub(crate) fn with_stop(mut self, stop: Option<JointStop>) -> Self {
+        self.stop = stop;
+        self
     }
 
     /// The same arm with the geometrically exact link `cable` in place of the FE one.
@@ -562,13 +616,13 @@ impl ArmSystem {
         }
     }
 
-    /// Brings the joint rate to zero with a hub impulse (the stick reset); returns the
-    /// impulse, N m s.
-    fn hub_velocity_reset(&mut self, q: &[f64], v: &mut [f64]) -> f64 {
+    /// Brings the joint rate to `target` (rad/s) with a hub impulse (the stick reset:
+    /// target 0; a stop impact: −e q̇1⁻); returns the impulse, N m s.
+    fn hub_velocity_reset(&mut self, q: &[f64], v: &mut [f64], target: f64) -> f64 {
         match &self.cable {
             // Lengths match by construction (the state is the cable's).
-            Some(c) => c.hub_velocity_reset(q, v, 0.0).unwrap_or(0.0),
-            None => self.eq.hub_velocity_reset(q, v, 0.0),
+            Some(c) => c.hub_velocity_reset(q, v, target).unwrap_or(0.0),
+            None => self.eq.hub_velocity_reset(q, v, target),
         }
     }
 
@@ -584,7 +638,7 @@ impl ArmSystem {
                 let (_, _, acc) = self.hub.prescribed(t).unwrap_or((0.0, 0.0, 0.0));
                 (Hub::Acceleration(acc), 0.0)
             }
-            Joint::Friction(JointMode::Stick) => (Hub::Acceleration(0.0), 0.0),
+            Joint::Friction(JointMode::Stick) | Joint::Held(_) => (Hub::Acceleration(0.0), 0.0),
             Joint::Friction(JointMode::Slip(s)) => {
                 let f = self.friction.map_or(0.0, |f| f.slip_torque(s, v[j]));
                 (Hub::Torque(motor + f), f)
@@ -594,15 +648,18 @@ impl ArmSystem {
             Some(c) => c.accelerations(q, v, hub, &mut self.acc),
             None => self.eq.accelerations(q, v, hub, &mut self.acc),
         };
-        let (friction, motor) = match joint {
-            Joint::Driven => (0.0, result.torque),
-            Joint::Friction(JointMode::Stick) => (result.torque - motor, motor),
-            _ => (slip, motor),
+        let (friction, motor, stop) = match joint {
+            Joint::Driven => (0.0, result.torque, 0.0),
+            Joint::Friction(JointMode::Stick) => (result.torque - motor, motor, 0.0),
+            // The stop carries the whole holding torque (held has priority over friction).
+            Joint::Held(_) => (0.0, motor, result.torque - motor),
+            _ => (slip, motor, 0.0),
         };
         Evaluation {
             result,
             friction,
             motor,
+            stop,
         }
     }
 
@@ -629,7 +686,7 @@ impl OdeSystem for ArmSystem {
     }
 
     fn event_count(&self) -> usize {
-        3
+        if self.stop.is_some() { 6 } else { 3 }
     }
 
     fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
@@ -648,10 +705,29 @@ impl OdeSystem for ArmSystem {
         if let Some(ts) = self.hub.switch_time() {
             g[2] = t - ts;
         }
+        if let Some(stop) = self.stop {
+            // Gaps (an impact: falling through 0), and a held joint's release σR (rising).
+            let q1 = y[self.joint_index];
+            match self.joint {
+                Joint::Held(side) => {
+                    g[RELEASE_EVENT] = side.sign() * self.holding_torque(t, y);
+                }
+                _ => {
+                    if let Some(gap) = stop.gap(StopSide::Max, q1) {
+                        g[GAP_MAX_EVENT] = gap;
+                    }
+                    if let Some(gap) = stop.gap(StopSide::Min, q1) {
+                        g[GAP_MIN_EVENT] = gap;
+                    }
+                }
+            }
+        }
     }
 
     fn event_direction(&self, index: usize) -> Direction {
         match (index, self.joint) {
+            (GAP_MAX_EVENT | GAP_MIN_EVENT, _) => Direction::Falling,
+            (RELEASE_EVENT, _) => Direction::Rising,
             (2, _) => Direction::Rising,
             (_, Joint::Friction(JointMode::Stick)) => Direction::Rising,
             _ => Direction::Falling,
@@ -878,7 +954,8 @@ pub fn simulate(
     } else {
         Joint::Free
     };
-    let mut sys = ArmSystem::new(eq, motion.friction, motion.control, motion.hub, joint);
+    let mut sys = ArmSystem::new(eq, motion.friction, motion.control, motion.hub, joint)
+        .with_stop(motion.joint_stop);
     let (q, v) = match settings.model {
         Model::GeometricallyExact => {
             let (cable, p, pv) = cable_start(problem, elements, motion, &q, &mut st)?;
@@ -902,7 +979,7 @@ pub fn simulate(
     // Initial joint mode.
     if let (Joint::Friction(_), Some(f)) = (sys.joint, motion.friction) {
         if sys.joint_rate(&y).abs() < f.stick_band {
-            let (i, _) = reset_hub(&mut sys, &mut y);
+            let (i, _) = reset_hub(&mut sys, &mut y, 0.0);
             if i != 0.0 {
                 resets += 1;
                 reset_total += i.abs();
@@ -919,6 +996,21 @@ pub fn simulate(
 
     let energy0 = energy(&mut sys, &y, &st);
     let momentum0 = momentum(&mut sys, &y, &st);
+
+    // A hub starting against a stop: an impact at t = 0 if it moves into it, else held
+    // there if the arm pushes into it (after E(0), H(0): the impact is booked in W, A).
+    let mut impacts: Vec<Impact> = Vec::new();
+    let mut held_from: Option<f64> = None;
+    if let Some(side) = contact(&sys, &y) {
+        let rate = sys.joint_rate(&y);
+        if side.sign() * rate > 0.0 {
+            impacts.push(stop_impact(&mut sys, 0.0, &mut y, side));
+        } else if rate == 0.0 {
+            sys.joint = at_rest_mode(&mut sys, 0.0, &y);
+        }
+        settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(0.0);
+        held_from = matches!(sys.joint, Joint::Held(_)).then_some(0.0);
+    }
 
     let propagation = motion.propagation().map_err(|reason| {
         SimulationError::Unsupported(format!("integrator = \"exact\": {reason}"))
@@ -974,6 +1066,8 @@ pub fn simulate(
     let mut probe_y = vec![0.0; dim];
     // The smallest hub inertia ratio at a sample, and its time (the nonlinear models).
     let mut lowest_inertia_ratio = (1.0f64, 0.0f64);
+    // The largest overshoot of a joint stop at a sample, rad, and its time.
+    let mut deepest_penetration = (0.0f64, 0.0f64);
     let mut last_progress = Instant::now();
     let mut reached = 0.0f64;
 
@@ -1029,7 +1123,24 @@ pub fn simulate(
                     arm_outputs(&mut sys, t, y)
                 }
             };
-            let s = sample(&sys, t, &o, &st, energy0 - lost_e, momentum0 - lost_h);
+            let s = sample(
+                &sys,
+                t,
+                &o,
+                &st,
+                (energy0 - lost_e, momentum0 - lost_h),
+                impacts.len(),
+            );
+            if let Some(stop) = sys.stop {
+                // A stop the hub has passed (an impact the event search missed).
+                for side in [StopSide::Max, StopSide::Min] {
+                    if let Some(gap) = stop.gap(side, s.joint_angle) {
+                        if -gap > deepest_penetration.0 {
+                            deepest_penetration = (-gap, t);
+                        }
+                    }
+                }
+            }
             peaks.record(t, [s.tip_deflection, s.root_moment, s.tip_shear]);
             samples.push(s);
         }
@@ -1065,8 +1176,33 @@ pub fn simulate(
             Ok(Stop::Event { index, time, .. }) => {
                 events += 1;
                 let mut ye = propagator.state().to_vec();
-                if index != 2 {
-                    let f = motion.friction.expect("friction events need friction");
+                if index == GAP_MAX_EVENT || index == GAP_MIN_EVENT {
+                    let side = if index == GAP_MAX_EVENT {
+                        StopSide::Max
+                    } else {
+                        StopSide::Min
+                    };
+                    let impact = stop_impact(&mut sys, time, &mut ye, side);
+                    impacts.push(impact);
+                    if impacts.len() > MAX_IMPACTS {
+                        failure = Some(Failure {
+                            time,
+                            reason: format!(
+                                "more than {MAX_IMPACTS} impacts on the joint stops (chattering)"
+                            ),
+                        });
+                        break;
+                    }
+                    settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
+                } else if index == RELEASE_EVENT {
+                    // The stop's reaction would pull: the joint leaves it at rest.
+                    sys.joint = match sys.friction {
+                        Some(f) => Joint::Friction(f.mode_for(0.0, sys.holding_torque(time, &ye))),
+                        None => Joint::Free,
+                    };
+                    settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
+                } else if index != 2 {
+                    debug_assert!(motion.friction.is_some(), "friction events need friction");
                     switches += 1;
                     if switches > MAX_SWITCHES {
                         failure = Some(Failure {
@@ -1079,20 +1215,29 @@ pub fn simulate(
                     }
                     match sys.joint {
                         Joint::Friction(JointMode::Slip(_)) => {
-                            let (i, _) = reset_hub(&mut sys, &mut ye);
+                            let (i, _) = reset_hub(&mut sys, &mut ye, 0.0);
                             resets += 1;
                             reset_total += i.abs();
-                            let hold = sys.holding_torque(time, &ye);
-                            sys.joint = Joint::Friction(f.mode_for(0.0, hold));
+                            sys.joint = at_rest_mode(&mut sys, time, &ye);
                         }
                         _ => {
                             let hold = sys.holding_torque(time, &ye);
-                            sys.joint =
-                                Joint::Friction(JointMode::Slip(if hold < 0.0 { 1 } else { -1 }));
+                            let direction: i8 = if hold < 0.0 { 1 } else { -1 };
+                            sys.joint = Joint::Friction(JointMode::Slip(direction));
+                            // A breakaway into a stop the hub rests against: held at once.
+                            if let Some(side) = contact(&sys, &ye) {
+                                if side.sign() * f64::from(direction) > 0.0 {
+                                    sys.joint = Joint::Held(side);
+                                }
+                            }
                         }
                     }
                     settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
                 }
+                held_from = match sys.joint {
+                    Joint::Held(_) => held_from.or(Some(time)),
+                    _ => None,
+                };
                 if let Err(e) = propagator.restart(&mut sys, time, &ye) {
                     failure = Some(Failure {
                         time,
@@ -1185,6 +1330,16 @@ pub fn simulate(
             HUB_INERTIA_WARNING_RATIO,
         ));
     }
+    if deepest_penetration.0 > PENETRATION_WARNING {
+        warnings.push(format!(
+            "the hub angle passes a joint stop by {} rad at t = {} s: an impact the event \
+             search did not locate (a grazing contact), beyond the {} rad the located impacts \
+             leave",
+            sig(deepest_penetration.0),
+            sig(deepest_penetration.1),
+            PENETRATION_WARNING
+        ));
+    }
     let summary = Summary {
         integrator: propagation.name(),
         tolerances: match propagation {
@@ -1233,6 +1388,12 @@ pub fn simulate(
         stick_slip_switches: switches,
         stick_resets: resets,
         reset_impulse_total: reset_total,
+        held_from: if matches!(sys.joint, Joint::Held(_)) {
+            held_from
+        } else {
+            None
+        },
+        impacts,
         initial_energy: energy0,
         final_energy: last.map_or(energy0, |s| s.kinetic_energy + s.strain_energy),
         energy_drift: samples
@@ -1268,21 +1429,113 @@ fn sig(x: f64) -> String {
     }
 }
 
-/// Removes the residual joint rate with a friction impulse; books the impulse and the
-/// energy change into the A and W quadratures. Returns (impulse N m s, ΔE J).
-fn reset_hub(sys: &mut ArmSystem, y: &mut [f64]) -> (f64, f64) {
+/// Brings the joint rate to `target` with a hub impulse — the Karnopp stick reset
+/// (target 0: the residual rate removed by friction) or a stop impact (target −e q̇1⁻,
+/// [`crate::dynamics::stops`]); books the impulse and the energy change into the A and W
+/// quadratures. Returns (impulse N m s, ΔE J).
+#[allow(clippy::float_cmp)] // the rate already at its target: nothing to do
+pub(crate) fn reset_hub(sys: &mut ArmSystem, y: &mut [f64], target: f64) -> (f64, f64) {
     let n = sys.n;
-    if sys.joint_rate(y) == 0.0 {
+    if sys.joint_rate(y) == target {
         return (0.0, 0.0);
     }
     let (q, rest) = y.split_at_mut(n);
     let v = &mut rest[..n];
     let before = sys.kinetic_energy(q, v);
-    let impulse = sys.hub_velocity_reset(q, v);
+    let impulse = sys.hub_velocity_reset(q, v, target);
     let after = sys.kinetic_energy(q, v);
     y[2 * n] += after - before;
     y[2 * n + 1] += impulse;
     (impulse, after - before)
+}
+
+/// The stop side the hub rests against (its gap closed, `stops::CONTACT_GAP`), if any.
+fn contact(sys: &ArmSystem, y: &[f64]) -> Option<StopSide> {
+    sys.stop.and_then(|s| s.in_contact(y[sys.joint_index]))
+}
+
+/// The joint mode of a hub at rest (q̇1 = 0) at time t: held if it rests against a stop
+/// that its arm pushes into (σR < 0, R the holding torque less the motor's), else the
+/// Karnopp mode for its holding torque (stuck, or a breakaway), or free without friction.
+fn at_rest_mode(sys: &mut ArmSystem, t: f64, y: &[f64]) -> Joint {
+    let hold = sys.holding_torque(t, y);
+    if let Some(side) = contact(sys, y) {
+        if side.sign() * hold < 0.0 {
+            return Joint::Held(side);
+        }
+    }
+    match sys.friction {
+        Some(f) => Joint::Friction(f.mode_for(0.0, hold)),
+        None => Joint::Free,
+    }
+}
+
+/// The joint mode of a hub leaving a stop at rate q̇1 ≠ 0: slipping (friction) or free.
+fn moving_mode(sys: &ArmSystem, rate: f64) -> Joint {
+    match sys.friction {
+        Some(_) => Joint::Friction(JointMode::Slip(if rate > 0.0 { 1 } else { -1 })),
+        None => Joint::Free,
+    }
+}
+
+/// The impact of the hub on the stop `side` at time t, state y (changed in place), and the
+/// joint mode after it (set in `sys`): Newton's law q̇1⁺ = −e q̇1⁻ through the impulsive
+/// hub reset, or a plastic impact and persistent contact when the rebound is slower than
+/// the rest rate, would return sooner than [`MIN_IMPACT_INTERVAL`] or go less far than
+/// [`MIN_REBOUND_EXCURSION`] (module
+/// [`crate::dynamics::stops`], "Persistent contact").
+fn stop_impact(sys: &mut ArmSystem, t: f64, y: &mut [f64], side: StopSide) -> Impact {
+    let stop = sys.stop.expect("an impact needs a stop");
+    let before = sys.joint_rate(y);
+    let target = stops::rebound_rate(stop.restitution, before);
+    // (With friction rest_rate ≥ the Karnopp band, validated: a slower rebound would be
+    // stuck by friction at once.)
+    let mut plastic = target.abs() < stop.rest_rate;
+    let mut rebound = None;
+    if !plastic {
+        let mut trial = y.to_vec();
+        let (impulse, de) = reset_hub(sys, &mut trial, target);
+        let mode = moving_mode(sys, target);
+        let acc = sys.evaluate(t, &trial, mode).result.joint_acceleration;
+        // Decelerated back into the stop by q̈1⁺: the next impact after 2|q̇1⁺|/|q̈1⁺|, the
+        // hub at most (q̇1⁺)²/(2|q̈1⁺|) away from the stop in between.
+        let bound = stop.bound(side).unwrap_or(0.0);
+        let resolution = MIN_REBOUND_EXCURSION * bound.abs().max(1.0);
+        if side.sign() * acc > 0.0
+            && (2.0 * target.abs() < MIN_IMPACT_INTERVAL * acc.abs()
+                || target * target < 2.0 * resolution * acc.abs())
+        {
+            plastic = true;
+        } else {
+            rebound = Some((trial, impulse, de, mode));
+        }
+    }
+    let (impulse, de, regime) = match rebound {
+        Some((trial, impulse, de, mode)) => {
+            y.copy_from_slice(&trial);
+            sys.joint = mode;
+            (impulse, de, ImpactRegime::Rebound)
+        }
+        None => {
+            debug_assert!(plastic);
+            let (impulse, de) = reset_hub(sys, y, 0.0);
+            sys.joint = at_rest_mode(sys, t, y);
+            let regime = if matches!(sys.joint, Joint::Held(_)) {
+                ImpactRegime::Held
+            } else {
+                ImpactRegime::Rebound
+            };
+            (impulse, de, regime)
+        }
+    };
+    Impact {
+        time: t,
+        partner: side.partner(),
+        normal_impulse: impulse,
+        tangential_impulse: 0.0,
+        energy_lost: -de,
+        regime,
+    }
 }
 
 fn object_energy(st: &Start) -> f64 {
@@ -1338,6 +1591,7 @@ fn arm_outputs(sys: &mut ArmSystem, t: f64, y: &[f64]) -> ArmOutputs {
         hub_torque: ev.result.torque,
         friction_torque: ev.friction,
         motor_torque: ev.motor,
+        stop_torque: ev.stop,
         work: y[2 * n],
         angular_impulse: y[2 * n + 1],
     }
@@ -1446,7 +1700,14 @@ fn phase_peaks(
     }
 }
 
-fn sample(sys: &ArmSystem, t: f64, o: &ArmOutputs, st: &Start, e0: f64, h0: f64) -> Sample {
+fn sample(
+    sys: &ArmSystem,
+    t: f64,
+    o: &ArmOutputs,
+    st: &Start,
+    (e0, h0): (f64, f64),
+    impacts: usize,
+) -> Sample {
     let kinetic = o.kinetic_energy + object_energy(st);
     let h = o.angular_momentum + object_momentum(st);
     let [_, root_moment, tip_shear] = peak_quantities(sys, o);
@@ -1471,5 +1732,7 @@ fn sample(sys: &ArmSystem, t: f64, o: &ArmOutputs, st: &Start, e0: f64, h0: f64)
         object_position,
         energy_balance: kinetic + o.strain_energy - o.work - e0,
         momentum_balance: h - o.angular_impulse - h0,
+        impacts,
+        stop_torque: o.stop_torque,
     }
 }

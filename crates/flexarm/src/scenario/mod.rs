@@ -54,6 +54,10 @@
 //! | `control.torque` | N m | finite | 0 |
 //! | `control.stiffness`, `control.damping` | N m/rad, N m s/rad | ≥ 0 | 0 |
 //! | `control.set_angle` | rad | finite; needs `control.stiffness` > 0 | 0 |
+//! | `stop[i].kind` | – | "joint" (a hard stop of the hub angle; at most one; "wall" is refused: not available yet); refused with `hub.motion = "spin_up"` | required |
+//! | `stop[i].min_angle`, `stop[i].max_angle` | rad | finite, min < max, at least one given; the initial angle `pre_impact.joint_angle` within them | none |
+//! | `stop[i].restitution` | – | [0, 1], Newton's coefficient on the hub rate ([`crate::dynamics::stops`]) | required |
+//! | `stop[i].rest_rate` | rad/s | > 0, ≥ `friction.stick_band` with `[friction]`; a rebound slower than this ends in persistent contact | `friction.stick_band` with `[friction]`, else 1e-6 |
 //!
 //! A section that is absent switches its effect off (no friction, no damping, no motor).
 //! `[friction]` and `[control]` are refused with `hub.motion = "spin_up"`: the
@@ -73,9 +77,10 @@ mod magnitudes;
 pub mod overrides;
 mod reader;
 
+use crate::dynamics::settings::DEFAULT_REST_RATE;
 use crate::dynamics::{
-    Control, Damping, FiniteMotion, HubMotion, InitialState, Integrator, Model, Propagation,
-    SimulationSettings,
+    Control, Damping, FiniteMotion, HubMotion, InitialState, Integrator, JointStop, Model,
+    Propagation, SimulationSettings,
 };
 use crate::friction::{DEFAULT_STICK_BAND, Friction};
 use crate::impulse::{
@@ -193,6 +198,7 @@ impl Scenario {
             "damping",
             "hub",
             "control",
+            "stop",
         ])?;
 
         let arm_s = root
@@ -231,7 +237,7 @@ impl Scenario {
             ));
         }
 
-        let motion = FiniteMotion {
+        let mut motion = FiniteMotion {
             settings: match root.section("simulation")? {
                 Some(s) => read_simulation(&s)?,
                 None => SimulationSettings::default(),
@@ -252,7 +258,9 @@ impl Scenario {
                 .section("control")?
                 .map(|s| read_control(&s))
                 .transpose()?,
+            joint_stop: None,
         };
+        motion.joint_stop = read_stops(&root, &state, &motion)?;
         // Only `integrator = "exact"` on a scenario the exact propagator cannot serve
         // fails to resolve ("auto" falls back to DOP853).
         let propagation = motion.propagation().map_err(|reason| {
@@ -780,6 +788,104 @@ fn read_control(s: &Section) -> Result<Control, ScenarioError> {
         ));
     }
     Ok(control)
+}
+
+/// The contact partners of the finite motion, `[[stop]]`: at most one `kind = "joint"`
+/// (a hard stop of the hub angle; both bounds go into it). Walls (`kind = "wall"`) are
+/// refused by name: not available yet.
+fn read_stops(
+    root: &Section,
+    state: &ArmState,
+    motion: &FiniteMotion,
+) -> Result<Option<JointStop>, ScenarioError> {
+    let items = root.array_of_tables("stop")?;
+    let mut joint: Option<JointStop> = None;
+    for s in &items {
+        if !s.has("kind") {
+            return Err(s.error("kind", "missing (required: \"joint\")"));
+        }
+        if let Some(toml::Value::String(k)) = s.get("kind") {
+            if k == "wall" {
+                return Err(s.error(
+                    "kind",
+                    "= \"wall\": walls are not available yet (the tip's contact with a plane); allowed: \"joint\"",
+                ));
+            }
+        }
+        s.choice_or("kind", "joint", &["joint"])?;
+        s.finish(&["kind", "min_angle", "max_angle", "restitution", "rest_rate"])?;
+        if joint.is_some() {
+            return Err(s.error(
+                "kind",
+                "a second joint stop: the hub has one pair of stops; give both min_angle and max_angle in one [[stop]]",
+            ));
+        }
+        if motion.hub != HubMotion::Free {
+            return Err(s.error(
+                "kind",
+                "with hub.motion = \"spin_up\" the hub follows its prescribed motion, which no stop changes: remove the joint stop",
+            ));
+        }
+        let min = s.number_optional("min_angle", Range::Finite, "rad")?;
+        let max = s.number_optional("max_angle", Range::Finite, "rad")?;
+        let restitution = s.number_required("restitution", Range::Closed(0.0, 1.0), "-")?;
+        let default_rest = motion.friction.map_or(DEFAULT_REST_RATE, |f| f.stick_band);
+        let rest_rate = s.number_or("rest_rate", default_rest, Range::Positive, "rad/s")?;
+        if let Some(f) = motion.friction.filter(|f| rest_rate < f.stick_band) {
+            return Err(s.error(
+                "rest_rate",
+                format!(
+                    "= {}: must be ≥ friction.stick_band = {} (rad/s): a slower rebound is inside the Karnopp band, where friction sticks the joint at once",
+                    shown(rest_rate),
+                    shown(f.stick_band)
+                ),
+            ));
+        }
+        match (min, max) {
+            (None, None) => {
+                return Err(s.error(
+                    "max_angle",
+                    "missing: a joint stop needs min_angle, max_angle or both (rad)",
+                ));
+            }
+            (Some(lo), Some(hi)) if lo >= hi => {
+                return Err(s.error(
+                    "max_angle",
+                    format!("= {}: must be > min_angle = {} (rad)", shown(hi), shown(lo)),
+                ));
+            }
+            _ => {}
+        }
+        // The event leaves q1 unchanged: the motion starts at pre_impact.joint_angle.
+        let q1 = state.joint_angle;
+        if let Some(hi) = max.filter(|&hi| q1 > hi) {
+            return Err(s.error(
+                "max_angle",
+                format!(
+                    "= {}: the hub starts beyond it (pre_impact.joint_angle = {} rad); must be ≥ the initial angle",
+                    shown(hi),
+                    shown(q1)
+                ),
+            ));
+        }
+        if let Some(lo) = min.filter(|&lo| q1 < lo) {
+            return Err(s.error(
+                "min_angle",
+                format!(
+                    "= {}: the hub starts beyond it (pre_impact.joint_angle = {} rad); must be ≤ the initial angle",
+                    shown(lo),
+                    shown(q1)
+                ),
+            ));
+        }
+        joint = Some(JointStop {
+            min_angle: min,
+            max_angle: max,
+            restitution,
+            rest_rate,
+        });
+    }
+    Ok(joint)
 }
 
 #[cfg(test)]

@@ -15,6 +15,8 @@
 //!   approach speed y0. An index must address an existing element: arrays are not
 //!   grown, and an index under a missing key is an error (the array's other elements
 //!   would be unknown).
+//! * `stop.0.max_angle`: a key of element 0 of an array of tables (`[[stop]]`); the
+//!   validation names it `stop[0].max_angle`.
 //! * `discretization.elements`, the schema's one integer key, is written as a TOML
 //!   integer when the value is integral; a fractional value is written as a float and
 //!   refused by the validation ("expected an integer").
@@ -245,6 +247,26 @@ mod tests {
             s.motion.control.unwrap().stiffness.to_bits(),
             2.0f64.to_bits()
         );
+    }
+
+    #[test]
+    fn a_joint_stop_is_swept_by_its_array_index() {
+        // `[[stop]]` is an array of tables: `stop.0.max_angle` addresses the first one's
+        // key; the validation names it `stop[0].max_angle`.
+        let text = format!(
+            "{}\n[[stop]]\nkind = \"joint\"\nmax_angle = 1.0\nrestitution = 0.5\n",
+            super::super::PAPER_SCENARIO
+        );
+        let mut t: Table = text.parse().unwrap();
+        set_number(&mut t, "stop.0.max_angle", 0.25).unwrap();
+        set_number(&mut t, "stop.0.restitution", 0.75).unwrap();
+        let stop = validated(&t).unwrap().motion.joint_stop.unwrap();
+        assert_eq!((stop.max_angle, stop.restitution), (Some(0.25), 0.75));
+        set_number(&mut t, "stop.0.restitution", 2.0).unwrap();
+        assert_eq!(validated(&t).unwrap_err().key, "stop[0].restitution");
+        // Past the end: refused, not grown; a stop's kind is not a number.
+        assert!(set_number(&mut t, "stop.1.max_angle", 0.5).is_err());
+        assert!(set_number(&mut t, "stop.0.kind", 0.5).is_err());
     }
 
     #[test]

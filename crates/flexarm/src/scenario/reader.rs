@@ -100,6 +100,36 @@ impl<'a> Section<'a> {
         }
     }
 
+    /// An array of tables (`[[key]]`), each item a section with the path `key[i]`; empty
+    /// when absent.
+    pub(crate) fn array_of_tables(&self, key: &str) -> Result<Vec<Section<'a>>, ScenarioError> {
+        match self.get(key) {
+            None => Ok(Vec::new()),
+            Some(Value::Array(items)) => items
+                .iter()
+                .enumerate()
+                .map(|(i, item)| match item {
+                    Value::Table(t) => Ok(Section {
+                        source: self.source,
+                        path: format!("{}[{i}]", self.key_path(key)),
+                        table: t,
+                    }),
+                    other => Err(self.error(
+                        &format!("{key}[{i}]"),
+                        format!("expected a table ([[{key}]]), found {}", type_name(other)),
+                    )),
+                })
+                .collect(),
+            Some(other) => Err(self.error(
+                key,
+                format!(
+                    "expected an array of tables ([[{key}]]), found {}",
+                    type_name(other)
+                ),
+            )),
+        }
+    }
+
     fn number(&self, key: &str, v: &Value) -> Result<f64, ScenarioError> {
         match v {
             Value::Float(f) => Ok(*f),

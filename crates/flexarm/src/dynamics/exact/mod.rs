@@ -177,6 +177,7 @@ use super::settings::FiniteMotion;
 #[cfg(doc)]
 use super::settings::{FULL_BASIS_MAX_ELEMENTS, TRUNCATED_MODES};
 use super::simulate::{ArmOutputs, ArmSystem, Emitted, Joint, PropagateError, Propagator};
+use super::stops::{GAP_MAX_EVENT, GAP_MIN_EVENT, RELEASE_EVENT, StopSide};
 use crate::friction::JointMode;
 use crate::integrate::events::{brent, crosses};
 use crate::integrate::{Direction, SampleClock, SampleTimes, Stats, Stop};
@@ -221,7 +222,8 @@ impl JointKey {
         match joint {
             Joint::Free => Some(JointKey::Free),
             Joint::Friction(JointMode::Slip(s)) => Some(JointKey::Slip(s)),
-            Joint::Friction(JointMode::Stick) => Some(JointKey::Stick),
+            // A joint held at a stop is locked as a stuck one: the same decomposition.
+            Joint::Friction(JointMode::Stick) | Joint::Held(_) => Some(JointKey::Stick),
             Joint::Driven => None,
         }
     }
@@ -234,11 +236,17 @@ const MAX_MARCH_STEPS: u64 = 100_000;
 /// Same quiet window as the explicit integrators' default (`Options::event_tol`).
 const EVENT_TOL: f64 = 1e-14;
 
-/// An affine functional of z in closed form: g(τ) = p(τ) + Σ Re(s_j e^{λ_j τ}).
+/// An affine functional of z in closed form: g(τ) = p(τ) + Σ Re(s_j e^{λ_j τ})
+/// (+ Σ Re(r_j φ(λ_j, τ)) for a functional of the cyclic η₀, [`Signal::with_phi`]).
 #[derive(Debug, Clone)]
 struct Signal {
     poly: [f64; 3],
     s: Vec<C64>,
+    /// r_j of the φ(λ_j, τ) = (e^{λ_j τ} − 1)/λ_j terms (empty for most signals).
+    phi: Vec<C64>,
+    /// s_j + r_j/λ_j: the coefficients of e^{λ_j τ} once φ is expanded, for the march's
+    /// bounds and slopes only (the values keep φ, which does not cancel); empty with `phi`.
+    bound: Vec<C64>,
 }
 
 impl Signal {
@@ -275,12 +283,52 @@ impl Signal {
                 acc * c
             })
             .collect();
-        Signal { poly: p, s }
+        Signal {
+            poly: p,
+            s,
+            phi: Vec::new(),
+            bound: Vec::new(),
+        }
     }
 
-    fn value(&self, tau: f64, e: &[C64]) -> f64 {
+    /// The signal plus Σ Re(r_j φ(λ_j, τ)): the part of a functional of a cyclic η₀ that
+    /// its quadrature carries ([`ModeSolution::integrated_rate`]); φ is evaluated as
+    /// there, by `phi_given`, so that the joint's slow decay does not cancel.
+    fn with_phi(mut self, r: Vec<C64>, lambda: &[C64]) -> Self {
+        self.bound = self
+            .s
+            .iter()
+            .zip(&r)
+            .zip(lambda)
+            .map(|((s, r), l)| s + r / l)
+            .collect();
+        self.phi = r;
+        self
+    }
+
+    /// The coefficients of e^{λ_j τ} for the march's bounds (`bound` where φ terms exist).
+    fn exponential_coefficients(&self) -> &[C64] {
+        if self.phi.is_empty() {
+            &self.s
+        } else {
+            &self.bound
+        }
+    }
+
+    fn value(&self, tau: f64, e: &[C64], lambda: &[C64]) -> f64 {
         let [a, b, c] = self.poly;
-        a + tau * (b + tau * c) + self.s.iter().zip(e).map(|(s, e)| (s * e).re).sum::<f64>()
+        let v =
+            a + tau * (b + tau * c) + self.s.iter().zip(e).map(|(s, e)| (s * e).re).sum::<f64>();
+        if self.phi.is_empty() {
+            return v;
+        }
+        v + self
+            .phi
+            .iter()
+            .zip(e)
+            .zip(lambda)
+            .map(|((r, e), l)| (r * phi_given(*l, tau, *e)).re)
+            .sum::<f64>()
     }
 
     /// (g, g').
@@ -292,6 +340,12 @@ impl Signal {
             let se = s * e;
             g += se.re;
             gp += (se * l).re;
+        }
+        if !self.phi.is_empty() {
+            for ((r, e), l) in self.phi.iter().zip(e).zip(lambda) {
+                g += (r * phi_given(*l, tau, *e)).re;
+                gp += (r * e).re;
+            }
         }
         (g, gp)
     }
@@ -315,10 +369,11 @@ impl Signal {
         span: f64,
     ) -> f64 {
         let [_, b, c] = self.poly;
+        let coef = self.exponential_coefficients();
         let amplitude = |j: usize| {
             let l = lambda[j];
             let growth = if l.re > 0.0 { (l.re * span).exp() } else { 1.0 };
-            let se = self.s[j] * e[j];
+            let se = coef[j] * e[j];
             (se.re.abs() + se.im.abs()) * growth
         };
         let mut fast: f64 = order.iter().map(|&j| amplitude(j)).sum();
@@ -330,7 +385,7 @@ impl Signal {
             if cut > 0 {
                 let j = order[cut - 1];
                 let a = amplitude(j);
-                slope += (self.s[j] * e[j] * lambda[j]).re;
+                slope += (coef[j] * e[j] * lambda[j]).re;
                 l2 += a * lambda[j].norm_sqr();
                 fast -= a;
             }
@@ -696,6 +751,45 @@ impl ExactPropagator {
             }
             _ => {}
         }
+        if let Some(stop) = sys.stop {
+            let motor = sys.control.map_or(0.0, |c| c.torque(self.y[0], 0.0));
+            match sys.joint {
+                // Release: σR = σ(τ_hold − τ_motor) rising through 0.
+                Joint::Held(side) => {
+                    let sigma = side.sign();
+                    let ell: Vec<(usize, f64)> =
+                        hub_ell.iter().map(|&(c, l)| (c, sigma * l)).collect();
+                    events.push((
+                        RELEASE_EVENT,
+                        Signal::new(&ell, -sigma * motor, &poly, &sol, &coef),
+                        Direction::Rising,
+                    ));
+                }
+                // Gaps σ(θ − q1), q1 = aᵀη (with a cyclic η₀'s quadrature terms): an impact
+                // when one falls through 0.
+                j if !j.is_locked() => {
+                    let phi = sol.integrated_rate_coefficients(&coef);
+                    for (index, side) in [
+                        (GAP_MAX_EVENT, StopSide::Max),
+                        (GAP_MIN_EVENT, StopSide::Min),
+                    ] {
+                        let Some(bound) = stop.bound(side) else {
+                            continue;
+                        };
+                        let sigma = side.sign();
+                        let ell: Vec<(usize, f64)> =
+                            hub_ell.iter().map(|&(c, l)| (c, -sigma * l)).collect();
+                        let mut signal = Signal::new(&ell, sigma * bound, &poly, &sol, &coef);
+                        if let Some(r) = &phi {
+                            let a0 = -sigma * basis.hub[0];
+                            signal = signal.with_phi(r.iter().map(|x| x * a0).collect(), &lambda);
+                        }
+                        events.push((index, signal, Direction::Falling));
+                    }
+                }
+                _ => {}
+            }
+        }
         let dissipation = dissipation(&sol, &poly, &coef, k);
         let w = 4.0 * f64::EPSILON * self.t.abs().max(1.0) + EVENT_TOL;
         // E at τ = 0.
@@ -772,7 +866,7 @@ impl ExactPropagator {
             }
         }
         let (w, a) = self.quadratures(tau, out[0]);
-        if phase.joint == Joint::Friction(JointMode::Stick) {
+        if phase.joint.is_locked() {
             out[0] = phase.locked_angle;
             out[n] = 0.0;
         }
@@ -800,7 +894,7 @@ impl ExactPropagator {
         let k = basis.k;
         let v = phase.sampler.eval(tau, &self.e, &phase.lambda);
         let (eta, eta_dot) = v.z.split_at(k);
-        let stuck = phase.joint == Joint::Friction(JointMode::Stick);
+        let stuck = phase.joint.is_locked();
         let (q1, q1dot, q1ddot) = if stuck {
             (phase.locked_angle, 0.0, 0.0)
         } else {
@@ -809,13 +903,15 @@ impl ExactPropagator {
         let kinetic = 0.5 * sampler::dot(eta_dot, eta_dot);
         let strain = 0.5 * weighted_squares(&basis.omega2, eta);
         let motor = sys.control.map_or(0.0, |c| c.torque(q1, q1dot));
-        let (torque, friction) = match (sys.joint, sys.friction) {
-            (Joint::Friction(JointMode::Stick), _) => (v.hold, v.hold - motor),
+        let (torque, friction, stop) = match (sys.joint, sys.friction) {
+            (Joint::Friction(JointMode::Stick), _) => (v.hold, v.hold - motor, 0.0),
+            // The stop carries the holding torque (held has priority over friction).
+            (Joint::Held(_), _) => (v.hold, 0.0, v.hold - motor),
             (Joint::Friction(JointMode::Slip(s)), Some(f)) => {
                 let fr = f.slip_torque(s, q1dot);
-                (motor + fr, fr)
+                (motor + fr, fr, 0.0)
             }
-            _ => (motor, 0.0),
+            _ => (motor, 0.0, 0.0),
         };
         let (tip, tip_rate, tip_acceleration, momentum) =
             (v.tip, v.tip_rate, v.tip_acceleration, v.momentum);
@@ -835,6 +931,7 @@ impl ExactPropagator {
             hub_torque: torque,
             friction_torque: friction,
             motor_torque: motor,
+            stop_torque: stop,
             work,
             angular_impulse,
         }
@@ -903,7 +1000,7 @@ impl ExactPropagator {
 /// phase's hub signal (q1, or the holding torque when stuck).
 fn quadratures(phase: &Phase, tau: f64, q1: f64, d: f64, hub_integral: f64) -> (f64, f64) {
     match phase.joint {
-        Joint::Friction(JointMode::Stick) => (phase.w_start - d, phase.a_start + hub_integral),
+        j if j.is_locked() => (phase.w_start - d, phase.a_start + hub_integral),
         _ => {
             let (l, q10) = (phase.law, phase.q1_start);
             let int_q1 = if l.stiffness != 0.0 {
@@ -996,7 +1093,7 @@ impl March<'_> {
                     let root = brent(
                         |tau| {
                             fill_exps(lambda, tau, tmp);
-                            sig.value(tau, tmp)
+                            sig.value(tau, tmp, lambda)
                         },
                         ta,
                         tb,
@@ -1563,6 +1660,8 @@ mod tests {
         let signal = Signal {
             poly: [c0, 0.0, 0.0],
             s: vec![C64::new(1.0, 0.0), C64::new(1e-9, 0.0)],
+            phi: Vec::new(),
+            bound: Vec::new(),
         };
         let march = March {
             signal: &signal,
@@ -1578,6 +1677,47 @@ mod tests {
             .first_crossing(0.0, 2.0 * TAU / omega, None, &mut e, &mut tmp)
             .unwrap();
         (found, steps)
+    }
+
+    #[test]
+    fn a_signal_with_quadrature_terms_finds_its_root() {
+        // g(τ) = −1 + Re(r φ(λ, τ)), r = 1, λ = −0.5 (a cyclic η₀'s slow decay):
+        // g = −1 + 2(1 − e^{−τ/2}), the root at τ = 2 ln 2 (the gap of a joint stop).
+        let lambda = [C64::new(-0.5, 0.0)];
+        let signal = Signal {
+            poly: [-1.0, 0.0, 0.0],
+            s: vec![C64::new(0.0, 0.0)],
+            phi: Vec::new(),
+            bound: Vec::new(),
+        }
+        .with_phi(vec![C64::new(1.0, 0.0)], &lambda);
+        let march = March {
+            signal: &signal,
+            lambda: &lambda,
+            order: &[0],
+            t0: 0.0,
+            direction: Direction::Rising,
+            stable: true,
+        };
+        let mut e = vec![C64::new(1.0, 0.0)];
+        let mut tmp = e.clone();
+        let (found, _, _) = march
+            .first_crossing(0.0, 10.0, None, &mut e, &mut tmp)
+            .unwrap();
+        let (root, direction) = found.expect("a root");
+        assert_eq!(direction, Direction::Rising);
+        let exact = 2.0 * std::f64::consts::LN_2;
+        assert!(
+            (root - exact).abs() < 8.0 * f64::EPSILON + 2.0 * EVENT_TOL,
+            "{root}"
+        );
+        // The value keeps φ (no cancellation near τ = 0): φ(−0.5, 1e-9) = 1e-9 (1 − 2.5e-10).
+        let mut e = vec![C64::new(0.0, 0.0)];
+        fill_exps(&lambda, 1e-9, &mut e);
+        let mut offset = signal.clone();
+        offset.poly = [0.0; 3];
+        let g = offset.value(1e-9, &e, &lambda);
+        assert!((g - 1e-9 * (1.0 - 2.5e-10)).abs() < 1e-24, "{g:e}");
     }
 
     #[test]

@@ -904,6 +904,22 @@ impl ModeSolution {
         Ok((poly, coef))
     }
 
+    /// For a cyclic η_0 with a damped rate, the coefficients coef_j W_j[η̇_0] of its
+    /// φ(λ_j, τ) terms ([`ModeSolution::integrated_rate`]); None otherwise (η_0 is then
+    /// held by its polynomial and the terms' W_j).
+    pub fn integrated_rate_coefficients(&self, coef: &[C64]) -> Option<Vec<C64>> {
+        if !self.cyclic || self.polynomial_rate {
+            return None;
+        }
+        Some(
+            self.rate_entries
+                .iter()
+                .zip(coef)
+                .map(|(r, c)| c * r)
+                .collect(),
+        )
+    }
+
     /// For a cyclic η_0 with a damped rate: Σ_j Re(coef_j W_j[η̇_0] φ(λ_j, τ)), the part of
     /// η_0(τ) beyond its polynomial (0 otherwise); `e` holds e^{λ_j τ}.
     pub fn integrated_rate(&self, coef: &[C64], e: &[C64], tau: f64) -> f64 {
