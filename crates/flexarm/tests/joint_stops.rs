@@ -144,8 +144,9 @@ fn rigid_arm_impacts_follow_the_geometric_series_and_end_held_at_its_limit() {
     }
     // Impulses and energy lost: ι = −(1 + e) J_r v⁻, ½(1 − e²) J_r (v⁻)² (J_r = 1 kg m²),
     // so E_lost = (1 − e) ι² (M⁻¹)₁₁/(2 (1 + e)); v⁻ = v1 e'^k to 1e-7. Measured:
-    // (M⁻¹)₁₁ J_r = 1 − 1.3e-9 on this one-element mesh (1 % of the link's share r), the
-    // same 1 % of (1 + e) r as the interval ratios' offset from e'.
+    // (M⁻¹)₁₁ J_r = 1 − 1.3e-9 on this one-element mesh: the root element's share
+    // ‖x − Px‖²_M = J_l/100 turns with the hub (`dynamics::stops`), the same 1 % of
+    // (1 + e) r as the interval ratios' offset from e'.
     for (k, i) in s.impacts.iter().enumerate().take(checked) {
         let v = v1 * e_arm.powi(k as i32);
         assert!((i.normal_impulse + (1.0 + e) * v).abs() < 1e-7 * v, "{k}");

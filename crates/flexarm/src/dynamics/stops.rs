@@ -38,13 +38,21 @@
 //! driver books ι into the angular impulse A and ΔT into the work W, so the balances
 //! H − A = H(0) and E − W = E(0) keep closing across impacts.
 //!
-//! For the FE models in the paper's coordinates the hub row of M⁻¹ is remarkable:
-//! the link's relative velocities change by Δḋ = −M_w⁻¹c Δq̇1, and M_w⁻¹c is the nodal
-//! representation of the rigid rotation x (cubic Hermite elements hold it exactly), so
-//! the link's *absolute* velocity field does not change and (M⁻¹)₁₁ = 1/J_r, the hub's
-//! own inertia (measured on the one-element `linear` arm of the tests: (M⁻¹)₁₁ J_r =
-//! 1 − 1.3e-9, 1 % of the link's share J_link/J_r of the inertia; not explained further
-//! here). A stop on the hub stops the hub;
+//! For the FE models in the paper's coordinates, M = [[J_r + J_l, cᵀ], [c, M_w]], so
+//! (M⁻¹)₁₁ = 1/(J_r + J_l − cᵀM_w⁻¹c) and the link's relative velocities change by
+//! Δḋ = −M_w⁻¹c Δq̇1: its absolute velocity changes by (x − Px) Δq̇1, where Px = M_w⁻¹c is
+//! the kinetic-energy projection of the rigid rotation x onto the clamped space
+//! (d(0) = d'(0) = 0). The clamped space cannot hold x (its root slope is 1), and
+//! J_l − cᵀM_w⁻¹c = ‖x − Px‖²_M, so
+//!
+//!   (M⁻¹)₁₁ = 1/(J_r + ‖x − Px‖²_M):
+//!
+//! the hub's own inertia plus the share of the root element that turns with it, which
+//! vanishes as the mesh is refined (the continuous beam: a hub impulse moves the hub only).
+//! For one element without tip mass ‖x − Px‖²_M = J_l/100 exactly (the projection of x on
+//! the end node's value and slope, 3ξ² − 2ξ³ and ξ³ − ξ², in L²); measured on the
+//! one-element `linear` arm of the tests: (M⁻¹)₁₁ J_r = 1 − 1.3e-9 = 1 − (J_l/J_r)/100.
+//! A stop on the hub stops the hub;
 //! the link keeps moving and its elastic clamp brings the hub back onto the stop — the
 //! train of sub-impacts on a flexible arm. The rigid-arm limit (the whole arm rebounds
 //! with e) is therefore the limit of a hub inertia much larger than the link's
