@@ -174,6 +174,8 @@ fn a_short_run_writes_the_documented_csv_summary_and_plots() {
         assert!(stdout.contains(line), "{line} missing from:\n{stdout}");
     }
 
+    // No stops: no stop plots.
+    assert!(!out_dir.join("impacts.png").exists() && !out_dir.join("stop-gap.svg").exists());
     let (header, rows) = read_csv(&out_dir.join("trajectory.csv"));
     assert_eq!(header, COLUMNS);
     assert_eq!(rows.len(), 201);
@@ -621,6 +623,21 @@ fn joint_stops_list_their_impacts_and_count_them_in_the_trajectory() {
     // The count never decreases and ends at the list's length.
     assert!(rows.windows(2).all(|w| w[1][count] >= w[0][count]));
     assert!(same(rows.last().unwrap()[count], 9.0));
+    // The impact train and the gaps are plotted (and said so); a run without stops has
+    // neither plot.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("impacts.png/.svg, stop-gap.png/.svg, summary.json"),
+        "{stdout}"
+    );
+    for stem in ["impacts", "stop-gap"] {
+        for ext in ["png", "svg"] {
+            let f = out_dir.join(format!("{stem}.{ext}"));
+            assert!(std::fs::metadata(&f).is_ok_and(|m| m.len() > 1000), "{f:?}");
+        }
+    }
+    let svg = std::fs::read_to_string(out_dir.join("impacts.svg")).unwrap();
+    assert!(svg.contains("Impacts on the joint stops: 9"), "title");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -39,6 +39,9 @@
 //!   deflection (mm) over the first second (the paper's Fig. 2), the joint angle (deg)
 //!   with the stuck intervals marked (Fig. 3), the energies (J) and the friction
 //!   torque (N m).
+//! * With joint stops (`[[stop]]`): `stop-gap` (the gaps θ_max − q1, q1 − θ_min in mrad)
+//!   and, when the run has impacts, `impacts` (the impact train: the stop impulse |ι| of
+//!   each impact against its time on a log axis, rebounds and plastic ones per stop).
 //!
 //! `--integrator NAME` overrides the scenario's `simulation.integrator`; `exact` on a
 //! scenario the exact propagator cannot serve (`model = "paper"` or `"stiffened"`, a
@@ -59,9 +62,11 @@ use super::{apply_elements, check_elements, load_scenario};
 use crate::format::num;
 use crate::heartbeat::{self, Heartbeat};
 use crate::output::{OutputDir, write_atomic};
-use crate::plot::{Chart, Series, Style, write_png_and_svg};
+use crate::plot::{Chart, Scale, Series, Style, write_png_and_svg};
 use anyhow::{Result, anyhow, bail};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
+use flexarm::dynamics::settings::JointStop;
+use flexarm::dynamics::stops::ImpactRegime;
 use flexarm::dynamics::{Integrator, Sample, SimulationRun, SimulationSettings, Summary, simulate};
 use flexarm::friction::Friction;
 // A CSV cell: shortest round-trip form, an exponent for very small or large magnitudes.
@@ -109,10 +114,15 @@ pub const COLUMNS: [&str; 19] = Sample::COLUMNS;
 /// The plots, by file stem.
 pub const PLOTS: [&str; 4] = ["tip-deflection", "joint-angle", "energy", "friction"];
 
-/// The names of the files of a result set (all of them for a complete run).
+/// The plots of a run with joint stops (`[[stop]]`), by file stem: the impact train
+/// (written when the run has impacts) and the gaps to the stops.
+pub const STOP_PLOTS: [&str; 2] = ["impacts", "stop-gap"];
+
+/// The names of the files a result set may hold (all but the stop plots for a complete
+/// run without stops).
 pub fn result_files() -> Vec<String> {
     let mut files = vec!["trajectory.csv".to_string(), "summary.json".to_string()];
-    for stem in PLOTS {
+    for stem in PLOTS.iter().chain(&STOP_PLOTS) {
         files.push(format!("{stem}.png"));
         files.push(format!("{stem}.svg"));
     }
@@ -220,6 +230,19 @@ pub fn run(
             not_plotted.push(format!("{stem} ({e:#})"));
         }
     }
+    let mut plotted: Vec<&str> = PLOTS
+        .into_iter()
+        .filter(|p| !not_plotted.iter().any(|n| n.starts_with(*p)))
+        .collect();
+    if let Some(stop) = scenario.motion.joint_stop {
+        let charts = [impact_chart(s), Some(gap_chart(&run.samples, &span, stop))];
+        for (chart, stem) in charts.into_iter().zip(STOP_PLOTS) {
+            if let Some(chart) = chart.and_then(drawable) {
+                write_png_and_svg(&chart, new, stem)?;
+                plotted.push(stem);
+            }
+        }
+    }
     let wall = started.elapsed().as_secs_f64();
     let mut v = serde_json::to_value(s)?;
     v["scenario"] = json!(scenario.source_name);
@@ -231,7 +254,11 @@ pub fn run(
     write_atomic(&new.join("summary.json"), text.as_bytes())?;
     dir.commit(staging)?;
 
-    print_summary(&scenario.source_name, s, &settings, wall, out, &not_plotted);
+    let written = Written {
+        plotted: &plotted,
+        not_plotted: &not_plotted,
+    };
+    print_summary(&scenario.source_name, s, &settings, wall, out, &written);
     for w in &s.warnings {
         eprintln!("warning: {w}");
     }
@@ -462,6 +489,75 @@ fn friction_chart(samples: &[Sample], span: &Span, friction: Option<Friction>) -
     chart
 }
 
+/// The impact train: |ι| (N m s) of each impact on the joint stops against its time, on a
+/// logarithmic axis (an accumulating series is a straight line there), one series per stop
+/// and one for the plastic impacts that hold the joint; None without impacts.
+fn impact_chart(s: &Summary) -> Option<Chart> {
+    if s.impacts.is_empty() {
+        return None;
+    }
+    let mut chart = Chart::new(
+        format!(
+            "Impacts on the joint stops: {} (stop impulse per impact)",
+            s.impacts.len()
+        ),
+        "time t (s)",
+        "stop impulse |ι| (N m s)",
+    )
+    .with_y_scale(Scale::Log10);
+    let groups = [
+        ("upper stop, rebound", "joint_max", ImpactRegime::Rebound),
+        ("lower stop, rebound", "joint_min", ImpactRegime::Rebound),
+        (
+            "upper stop, held (plastic)",
+            "joint_max",
+            ImpactRegime::Held,
+        ),
+        (
+            "lower stop, held (plastic)",
+            "joint_min",
+            ImpactRegime::Held,
+        ),
+    ];
+    for (label, partner, regime) in groups {
+        let points: Vec<(f64, f64)> = s
+            .impacts
+            .iter()
+            .filter(|i| i.partner == partner && i.regime == regime)
+            .map(|i| (i.time, i.normal_impulse.abs()))
+            .filter(|p| p.1 > 0.0)
+            .collect();
+        if !points.is_empty() {
+            chart = chart.with_series(Series::markers(label, points));
+        }
+    }
+    Some(chart)
+}
+
+/// The gaps θ_max − q1 and q1 − θ_min (mrad) over the run: zero at each impact and while
+/// the joint is held.
+fn gap_chart(samples: &[Sample], span: &Span, stop: JointStop) -> Chart {
+    let mut chart = Chart::new(
+        format!("Gaps to the joint stops{}", span.note),
+        "time t (s)",
+        "gap (mrad)",
+    )
+    .with_x_range(0.0, span.end);
+    if let Some(max) = stop.max_angle {
+        chart = chart.with_series(curve(
+            "upper: θ_max − q₁",
+            samples.iter().map(|s| (s.t, 1e3 * (max - s.joint_angle))),
+        ));
+    }
+    if let Some(min) = stop.min_angle {
+        chart = chart.with_series(curve(
+            "lower: q₁ − θ_min",
+            samples.iter().map(|s| (s.t, 1e3 * (s.joint_angle - min))),
+        ));
+    }
+    chart
+}
+
 /// The work of the run: phases and events of the exact propagator, or the steps and
 /// right-hand-side evaluations of an explicit integrator.
 fn solver_line(s: &Summary) -> String {
@@ -491,13 +587,19 @@ fn solver_line(s: &Summary) -> String {
     }
 }
 
+/// The plots of a result set: written (by stem), and not plotted (with why).
+struct Written<'a> {
+    plotted: &'a [&'a str],
+    not_plotted: &'a [String],
+}
+
 fn print_summary(
     source: &str,
     s: &Summary,
     settings: &SimulationSettings,
     wall: f64,
     out: &Path,
-    not_plotted: &[String],
+    written: &Written<'_>,
 ) {
     let model = serde_json::to_value(s.model)
         .ok()
@@ -583,12 +685,7 @@ fn print_summary(
         );
     }
     let mut files = vec!["trajectory.csv".to_string()];
-    files.extend(
-        PLOTS
-            .iter()
-            .filter(|p| !not_plotted.iter().any(|n| n.starts_with(*p)))
-            .map(|p| format!("{p}.png/.svg")),
-    );
+    files.extend(written.plotted.iter().map(|p| format!("{p}.png/.svg")));
     files.push("summary.json".into());
     let _ = writeln!(
         text,
@@ -597,7 +694,7 @@ fn print_summary(
         out.display(),
         files.join(", ")
     );
-    for n in not_plotted {
+    for n in written.not_plotted {
         let _ = writeln!(text, "  {:<21}{n}", "not plotted");
     }
     print!("{text}");
