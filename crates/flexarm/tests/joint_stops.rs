@@ -248,6 +248,45 @@ fn a_rebound_below_the_angles_resolution_ends_the_series_when_the_rest_rate_does
 }
 
 #[test]
+fn an_impact_due_back_sooner_than_the_events_resolve_ends_the_series() {
+    // The third criterion on its own: τ = 1e7 N m into the stop makes the intervals
+    // 2 e v J/τ reach MIN_IMPACT_INTERVAL (1e-9 s) while the rebound rate (2.7e-3 rad/s)
+    // is far above the rest rate (1e-6 rad/s) and the excursion e²v²J/(2τ) (3.6e-13 rad)
+    // above 100 ulps of the angle (2.2e-14 rad): measured, 19 impacts, the last (plastic)
+    // due back after 5.4e-10 s, the one before after 1.08e-9 s.
+    let torque = 1e7;
+    let r = run(&rigid(0.5, 1e-6, "exact", "").replace("torque = 1.0", "torque = 1e7"));
+    let s = &r.summary;
+    assert!(s.failure.is_none(), "{:?}", s.failure);
+    let j = inertia();
+    let e = 0.5;
+    // v⁻ = |ι| (M⁻¹)₁₁/(1 + e) for a rebound, |ι| (M⁻¹)₁₁ for the plastic one; (M⁻¹)₁₁ = 1/J
+    // to the link's share (1.3e-7).
+    let returns = |i: &flexarm::dynamics::stops::Impact, plastic: bool| {
+        let v = i.normal_impulse.abs() / if plastic { 1.0 } else { 1.0 + e };
+        2.0 * e * v / torque
+    };
+    let n = s.impacts.len();
+    let (last, before) = (&s.impacts[n - 1], &s.impacts[n - 2]);
+    assert_eq!(last.regime, ImpactRegime::Held);
+    assert!(
+        s.impacts[..n - 1]
+            .iter()
+            .all(|i| i.regime == ImpactRegime::Rebound)
+    );
+    let v_last = last.normal_impulse.abs();
+    assert!(v_last * e > 1e3 * 1e-6, "rest rate not the cause: {v_last}");
+    assert!((e * v_last).powi(2) * j / (2.0 * torque) > 10.0 * MIN_REBOUND_EXCURSION);
+    assert!(
+        returns(last, true) < MIN_IMPACT_INTERVAL,
+        "{}",
+        returns(last, true)
+    );
+    assert!(returns(before, false) >= MIN_IMPACT_INTERVAL * 0.99);
+    assert!(s.held_from == Some(last.time) && n > 10, "{n} impacts");
+}
+
+#[test]
 fn elastic_impacts_conserve_energy_and_the_balances_close() {
     // e = 1, no friction, no damping. The rigid arm returns to the stop every 2 t1...
     let r = run(&rigid(1.0, 0.0, "exact", ""));

@@ -576,7 +576,7 @@ pub fn cable_modes(
         .filter(|&j| eigen.eigenvalues[j] < 0.0)
         .collect();
     order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
-    let lkt = lk.transpose();
+    let lkt = lk.transpose().map(|v| C64::new(v, 0.0));
     let pmass = m.map(|v| C64::new(v, 0.0));
     let classify = |shape: &[C64]| -> f64 {
         let masked = |transverse: bool| {
@@ -606,7 +606,6 @@ pub fn cable_modes(
         let omega = -eigen.eigenvalues[j];
         let u = eigen.eigenvectors.column(j).rows(0, size).into_owned();
         let x = lkt
-            .map(|v| C64::new(v, 0.0))
             .solve_upper_triangular(&u)
             .ok_or(CableModesError::NoConvergence)?;
         let fraction = classify(&reduced.full_shape(&x, omega));
