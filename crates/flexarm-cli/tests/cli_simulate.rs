@@ -597,7 +597,7 @@ fn joint_stops_list_their_impacts_and_count_them_in_the_trajectory() {
     );
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
-        stdout.contains("impacts              9 on the joint stops"),
+        stdout.contains("impacts              9 on the stops"),
         "{stdout}"
     );
     let s = read_summary(&out_dir);
@@ -637,7 +637,7 @@ fn joint_stops_list_their_impacts_and_count_them_in_the_trajectory() {
         }
     }
     let svg = std::fs::read_to_string(out_dir.join("impacts.svg")).unwrap();
-    assert!(svg.contains("Impacts on the joint stops: 9"), "title");
+    assert!(svg.contains("Impacts: 9"), "title");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -645,7 +645,11 @@ fn joint_stops_list_their_impacts_and_count_them_in_the_trajectory() {
 fn a_bad_stop_exits_2_naming_the_key() {
     let dir = scratch("bad-stop");
     for (stop, key) in [
-        ("kind = \"wall\"\nrestitution = 0.5", "stop[0].kind"),
+        ("kind = \"wall\"\nrestitution = 0.5", "stop[0].point"),
+        (
+            "kind = \"wall\"\npoint = [0.0, 0.01]\nnormal = [0.0, 0.0]\nrestitution = 0.5",
+            "stop[0].normal",
+        ),
         (
             "kind = \"joint\"\nmax_angle = 1.0\nrestitution = 1.5",
             "stop[0].restitution",

@@ -24,8 +24,8 @@
 //!   | `object_x`, `object_y` | m | object position, inertial |
 //!   | `energy_balance` | J | E − W − E(0), zero up to integration error |
 //!   | `momentum_balance` | kg m²/s | H − A − H(0), zero up to integration error |
-//!   | `impacts` | – | impacts on the joint stops so far (`[[stop]]`; 0 without) |
-//!   | `stop_torque` | N m | a joint stop's reaction on the hub while it holds the joint; 0 otherwise |
+//!   | `impacts` | – | impacts on the joint stops and the wall so far (`[[stop]]`; 0 without) |
+//!   | `stop_torque` | N m | a joint stop's reaction on the hub while it holds the joint, plus the wall's moment about the joint while it holds the tip; 0 otherwise |
 //!
 //!   Numbers are printed in Rust's shortest round-trip form (plain, or with an
 //!   exponent outside [1e-4, 1e15)), so they read back bit for bit.
@@ -39,9 +39,11 @@
 //!   deflection (mm) over the first second (the paper's Fig. 2), the joint angle (deg)
 //!   with the stuck intervals marked (Fig. 3), the energies (J) and the friction
 //!   torque (N m).
-//! * With joint stops (`[[stop]]`): `stop-gap` (the gaps θ_max − q1, q1 − θ_min in mrad)
-//!   and, when the run has impacts, `impacts` (the impact train: the stop impulse |ι| of
-//!   each impact against its time on a log axis, rebounds and plastic ones per stop).
+//! * With joint stops (`[[stop]]`): `stop-gap` (the gaps θ_max − q1, q1 − θ_min in mrad);
+//!   with a wall, `wall-gap` (the tip's gap n·(r − p) in mm); and, when the run has
+//!   impacts, `impacts` (the impact train: the stop impulse |ι| or the wall's normal
+//!   impulse Λ_n of each impact against its time on a log axis, rebounds and plastic ones
+//!   per partner).
 //!
 //! `--integrator NAME` overrides the scenario's `simulation.integrator`; `exact` on a
 //! scenario the exact propagator cannot serve (`model = "paper"` or `"stiffened"`, a
@@ -65,8 +67,9 @@ use crate::output::{OutputDir, write_atomic};
 use crate::plot::{Chart, Scale, Series, Style, write_png_and_svg};
 use anyhow::{Result, anyhow, bail};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
-use flexarm::dynamics::settings::JointStop;
+use flexarm::dynamics::settings::{JointStop, Wall};
 use flexarm::dynamics::stops::ImpactRegime;
+use flexarm::dynamics::walls::Tip;
 use flexarm::dynamics::{Integrator, Sample, SimulationRun, SimulationSettings, Summary, simulate};
 use flexarm::friction::Friction;
 // A CSV cell: shortest round-trip form, an exponent for very small or large magnitudes.
@@ -114,9 +117,10 @@ pub const COLUMNS: [&str; 19] = Sample::COLUMNS;
 /// The plots, by file stem.
 pub const PLOTS: [&str; 4] = ["tip-deflection", "joint-angle", "energy", "friction"];
 
-/// The plots of a run with joint stops (`[[stop]]`), by file stem: the impact train
-/// (written when the run has impacts) and the gaps to the stops.
-pub const STOP_PLOTS: [&str; 2] = ["impacts", "stop-gap"];
+/// The plots of a run with stops (`[[stop]]`), by file stem: the impact train (written
+/// when the run has impacts), the gaps to the joint stops and the tip's gap to the wall
+/// (each when the scenario has them).
+pub const STOP_PLOTS: [&str; 3] = ["impacts", "stop-gap", "wall-gap"];
 
 /// The names of the files a result set may hold (all but the stop plots for a complete
 /// run without stops).
@@ -234,8 +238,17 @@ pub fn run(
         .into_iter()
         .filter(|p| !not_plotted.iter().any(|n| n.starts_with(*p)))
         .collect();
-    if let Some(stop) = scenario.motion.joint_stop {
-        let charts = [impact_chart(s), Some(gap_chart(&run.samples, &span, stop))];
+    let motion = &scenario.motion;
+    if motion.joint_stop.is_some() || motion.wall.is_some() {
+        let charts = [
+            impact_chart(s),
+            motion
+                .joint_stop
+                .map(|stop| gap_chart(&run.samples, &span, stop)),
+            motion.wall.map(|wall| {
+                wall_gap_chart(&run.samples, &span, &wall, scenario.problem.arm.length)
+            }),
+        ];
         for (chart, stem) in charts.into_iter().zip(STOP_PLOTS) {
             if let Some(chart) = chart.and_then(drawable) {
                 write_png_and_svg(&chart, new, stem)?;
@@ -489,20 +502,18 @@ fn friction_chart(samples: &[Sample], span: &Span, friction: Option<Friction>) -
     chart
 }
 
-/// The impact train: |ι| (N m s) of each impact on the joint stops against its time, on a
-/// logarithmic axis (an accumulating series is a straight line there), one series per stop
-/// and one for the plastic impacts that hold the joint; None without impacts.
+/// The impact train: |ι| (N m s) of each impact on the joint stops, and the normal impulse
+/// Λ_n (N s) of each on the wall, against its time, on a logarithmic axis (an
+/// accumulating series is a straight line there), one series per partner and one for the
+/// plastic impacts that hold; None without impacts.
 fn impact_chart(s: &Summary) -> Option<Chart> {
     if s.impacts.is_empty() {
         return None;
     }
     let mut chart = Chart::new(
-        format!(
-            "Impacts on the joint stops: {} (stop impulse per impact)",
-            s.impacts.len()
-        ),
+        format!("Impacts: {} (impulse per impact)", s.impacts.len()),
         "time t (s)",
-        "stop impulse |ι| (N m s)",
+        "impulse: stop |ι| (N m s), wall Λ_n (N s)",
     )
     .with_y_scale(Scale::Log10);
     let groups = [
@@ -519,11 +530,27 @@ fn impact_chart(s: &Summary) -> Option<Chart> {
             ImpactRegime::Held,
         ),
     ];
-    for (label, partner, regime) in groups {
+    let wall = [
+        ("wall, rebound", "wall", false),
+        ("wall, held (plastic)", "wall", true),
+    ];
+    let joint = groups
+        .iter()
+        .map(|&(label, partner, regime)| (label, partner, Some(regime)));
+    let wall = wall
+        .iter()
+        .map(|&(label, partner, held)| (label, partner, held.then_some(ImpactRegime::Held)));
+    for (label, partner, regime) in joint.chain(wall) {
         let points: Vec<(f64, f64)> = s
             .impacts
             .iter()
-            .filter(|i| i.partner == partner && i.regime == regime)
+            .filter(|i| {
+                i.partner == partner
+                    && match (partner, regime) {
+                        ("wall", None) => i.regime != ImpactRegime::Held,
+                        (_, r) => Some(i.regime) == r,
+                    }
+            })
             .map(|i| (i.time, i.normal_impulse.abs()))
             .filter(|p| p.1 > 0.0)
             .collect();
@@ -556,6 +583,24 @@ fn gap_chart(samples: &[Sample], span: &Span, stop: JointStop) -> Chart {
         ));
     }
     chart
+}
+
+/// The tip's gap to the wall n·(r − p) (mm) over the run, r = R(q1)(l, q6): zero at each
+/// impact and while the tip is held.
+fn wall_gap_chart(samples: &[Sample], span: &Span, wall: &Wall, length: f64) -> Chart {
+    Chart::new(
+        format!("Gap of the tip to the wall{}", span.note),
+        "time t (s)",
+        "gap n·(r − p) (mm)",
+    )
+    .with_x_range(0.0, span.end)
+    .with_series(curve(
+        "tip",
+        samples.iter().map(|s| {
+            let gap = Tip::new(length, s.joint_angle, s.tip_deflection).gap(wall);
+            (s.t, 1e3 * gap)
+        }),
+    ))
 }
 
 /// The work of the run: phases and events of the exact propagator, or the steps and
@@ -664,14 +709,15 @@ fn print_summary(
         let energy: f64 = s.impacts.iter().map(|i| i.energy_lost).sum();
         let _ = writeln!(
             text,
-            "  {:<21}{} on the joint stops, the last at t = {} s ({} J dissipated); {}",
+            "  {:<21}{} on the stops, the last at t = {} s ({} J dissipated); {}",
             "impacts",
             s.impacts.len(),
             num(last.time, 6),
             num(energy, 3),
-            match s.held_from {
-                Some(t) => format!("held at the stop from t = {} s", num(t, 6)),
-                None => "not held at the end".into(),
+            match (s.held_from, s.tip_held_from) {
+                (Some(t), _) => format!("held at the stop from t = {} s", num(t, 6)),
+                (None, Some(t)) => format!("the tip held on the wall from t = {} s", num(t, 6)),
+                (None, None) => "not held at the end".into(),
             }
         );
     }

@@ -31,8 +31,9 @@ class Trajectory:
     ``angular_momentum`` kg m²/s, ``friction_torque`` N m, ``stuck`` (bool),
     ``motor_torque`` N m, ``root_moment`` N m, ``tip_shear`` N, ``object_x``,
     ``object_y`` m, ``energy_balance`` J, ``momentum_balance`` kg m²/s, ``impacts``
-    (impacts on the joint stops so far), ``stop_torque`` N m (a joint stop's reaction
-    while it holds the joint). ``summary`` is the dict of ``summary.json``.
+    (impacts on the joint stops and the wall so far), ``stop_torque`` N m (a joint stop's
+    reaction while it holds the joint, plus the wall's moment about the joint while it
+    holds the tip). ``summary`` is the dict of ``summary.json``.
     """
 
     t: np.ndarray

@@ -498,6 +498,60 @@ impl ArmEquations {
         impulse
     }
 
+    /// The response M(q)⁻¹Q to the generalized force (or impulse) Q of a force F on the tip
+    /// with components (f_axial, f_transverse) along the link's rotating axes (e∥, e⊥)
+    /// (N, or N s for an impulse), in the paper's coordinates, written into `out`
+    /// (length n); returns the change of the hub torque, N m (N m s).
+    ///
+    /// The tip's position is r = R(q1)(l, q6) (the kinematics of the impulsive solvers,
+    /// `impulse::fe`), so Q = Jᵀ F with ∂r/∂q1 = ẑ × r and ∂r/∂q6 = e⊥: Q₀ = (r × F)_z,
+    /// Q_tip = F·e⊥. In absolute coordinates (F_abs = T⁻ᵀQ, module docs) that is
+    /// F_abs = −q6 f_axial e₀ + f_transverse e_tip, the tip rows G = [−q6 e₀ᵀ; e_tipᵀ] of
+    /// `impulse::fe`. With `locked` the hub acceleration is held (a stuck or held joint:
+    /// q̈1 = 0, the hub torque absorbs the e₀ part and the returned value is its change);
+    /// otherwise the hub turns (returned 0) and U = M⁻¹F_abs by Sherman–Morrison as in
+    /// [`accelerations`](Self::accelerations). Checked against a dense solve in the
+    /// paper's coordinates (unit test below) and through the impacts' energy identity
+    /// (`dynamics::walls`).
+    pub fn tip_force_response(
+        &mut self,
+        q: &[f64],
+        force: [f64; 2],
+        locked: bool,
+        out: &mut [f64],
+    ) -> f64 {
+        let n = self.dofs();
+        let tip = self.mesh.tip();
+        let delta = self.hub_extra(q);
+        let f0 = -q[tip] * force[0];
+        out.fill(0.0);
+        out[tip] = force[1];
+        let z0 = self.z[0];
+        let torque = if locked {
+            // M₀ a = F_e + s e₀ with a₀ = 0 (the δ e₀e₀ᵀ term multiplies a₀ = 0).
+            self.factor.solve_in_place(out);
+            let s = -out[0] / z0;
+            for i in 0..n {
+                out[i] += s * self.z[i];
+            }
+            out[0] = 0.0;
+            s - f0
+        } else {
+            out[0] = f0;
+            self.factor.solve_in_place(out);
+            let scale = delta * out[0] / (1.0 + delta * z0);
+            for i in 0..n {
+                out[i] -= scale * self.z[i];
+            }
+            0.0
+        };
+        let a0 = out[0];
+        for i in 1..n {
+            out[i] -= self.rigid[i] * a0;
+        }
+        torque
+    }
+
     /// The FE velocities closest to a continuous velocity field in the kinetic-energy
     /// norm: the M-orthogonal projection, M U = b with b the momentum vector of the
     /// continuous field (∫ρA N U_c dx, the hub's (J_r + δ) q̇1, the tip's m_tip u). It keeps
@@ -791,6 +845,51 @@ mod tests {
                 (eq.kinetic_energy(&q, &a) - eq.kinetic_energy(&q, &b)) / 2e-6
             };
             assert!((p(&mut eq, &v) - p(&mut eq, &v0)).abs() < 1e-8);
+        }
+    }
+
+    #[test]
+    fn a_tip_force_changes_the_momenta_by_its_generalized_force() {
+        // Independent of the banded machinery: the momenta p = ∂T/∂v (central differences
+        // of the quadratic T, exact to rounding) change by Q = Jᵀ F, Q₀ = l f⊥ − q6 f∥
+        // (r × F about the joint, r = (l, q6) in the rotating frame), Q_tip = f⊥; with
+        // the hub locked q̇1 is unchanged and Q₀ plus the returned hub impulse acts.
+        for model in [Model::Linear, Model::Paper, Model::Stiffened] {
+            let mut eq = ArmEquations::new(&arm(), 0.55, 5, model, None).unwrap();
+            let n = eq.dofs();
+            let tip = eq.mesh().tip();
+            let l = eq.mesh().length;
+            let (q, v0) = state(n);
+            let force = [0.7, -1.9];
+            for locked in [false, true] {
+                let mut dv = vec![0.0; n];
+                let hub = eq.tip_force_response(&q, force, locked, &mut dv);
+                let v1: Vec<f64> = v0.iter().zip(&dv).map(|(a, b)| a + b).collect();
+                let momentum = |eq: &mut ArmEquations, v: &[f64], i: usize| {
+                    let (mut a, mut b) = (v.to_vec(), v.to_vec());
+                    a[i] += 1e-3;
+                    b[i] -= 1e-3;
+                    (eq.kinetic_energy(&q, &a) - eq.kinetic_energy(&q, &b)) / 2e-3
+                };
+                for i in 0..n {
+                    let dp = momentum(&mut eq, &v1, i) - momentum(&mut eq, &v0, i);
+                    let expected = match i {
+                        0 => l * force[1] - q[tip] * force[0] + hub,
+                        i if i == tip => force[1],
+                        _ => 0.0,
+                    };
+                    assert!(
+                        (dp - expected).abs() < 1e-9,
+                        "{model:?} locked {locked} {i}: {dp} vs {expected}"
+                    );
+                }
+                if locked {
+                    assert!(dv[0].abs() < 1e-300);
+                    assert!(hub != 0.0);
+                } else {
+                    assert!(hub.abs() < 1e-300);
+                }
+            }
         }
     }
 }

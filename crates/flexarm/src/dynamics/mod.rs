@@ -10,11 +10,12 @@ pub(crate) mod peaks;
 pub mod settings;
 pub mod simulate;
 pub mod stops;
+pub mod walls;
 
 pub use equations::{ArmEquations, Damping, Hub, HubResult, Model};
 pub use settings::{
     Control, FiniteMotion, HubMotion, InitialState, Integrator, JointStop, Propagation,
-    SimulationSettings,
+    SimulationSettings, Wall,
 };
 pub use simulate::{
     Failure, MAX_TIP_MASS_RATIO, Sample, SimulationError, SimulationRun, Summary, initial_state,

@@ -252,6 +252,30 @@ pub struct JointStop {
     pub rest_rate: f64,
 }
 
+/// A wall (`[[stop]] kind = "wall"`): the half-plane n·(r − p) ≥ 0 that the tip r must
+/// not leave, with the impact process of the collisions (Coulomb friction μ, restitution
+/// e under `restitution_law`) at each impact ([`crate::dynamics::walls`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Wall {
+    /// A point p of the wall, m (inertial x0, y0).
+    pub point: [f64; 2],
+    /// Unit normal n of the wall towards the side where the tip stays (inertial).
+    pub normal: [f64; 2],
+    /// Coefficient of restitution e ∈ [0, 1] in the sense of `restitution_law`.
+    pub restitution: f64,
+    /// Coulomb coefficient μ ≥ 0 of the tip on the wall.
+    pub friction_coefficient: f64,
+    /// How the normal impulse ends (`energetic` by default).
+    pub restitution_law: crate::impulse::RestitutionLaw,
+    /// Rebound speed along n below which an impact is taken as plastic and the tip held
+    /// on the wall, m/s (> 0). Default [`DEFAULT_REST_SPEED`].
+    pub rest_speed: f64,
+}
+
+/// Rebound speed of the tip off a wall below which it is held on the wall, m/s (the
+/// default of `stop.rest_speed`).
+pub const DEFAULT_REST_SPEED: f64 = 1e-6;
+
 /// Rebound rate below which a frictionless joint is held at its stop, rad/s (the
 /// default of `stop.rest_rate` without `[friction]`; with it, the Karnopp band).
 pub const DEFAULT_REST_RATE: f64 = 1e-6;
@@ -272,6 +296,9 @@ pub struct FiniteMotion {
     /// Hard stops of the hub angle (None: the joint turns without limit).
     #[serde(default)]
     pub joint_stop: Option<JointStop>,
+    /// A wall the tip must not cross (None: none).
+    #[serde(default)]
+    pub wall: Option<Wall>,
 }
 
 impl FiniteMotion {
@@ -306,6 +333,11 @@ impl FiniteMotion {
         if self.hub != HubMotion::Free {
             return Some(
                 "a prescribed hub motion ([hub] spin-up) is not piecewise polynomial; use an explicit integrator".into(),
+            );
+        }
+        if self.wall.is_some() {
+            return Some(
+                "a wall ([[stop]] kind = \"wall\"): its gap is not linear in the hub angle and the tip held on it is a configuration-dependent constraint; use an integrator (dop853, radau5)".into(),
             );
         }
         None

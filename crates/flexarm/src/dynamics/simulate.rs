@@ -32,15 +32,18 @@ use super::equations::{ArmEquations, Hub, HubResult, Model};
 use super::exact::{ExactError, ExactPropagator};
 use super::newton::Radau5Propagator;
 use super::peaks::{MARGIN, PeakSearch, TipTerms};
+use super::settings::Wall;
 use super::settings::{Control, FiniteMotion, HubMotion, InitialState, JointStop, Propagation};
 use super::stops::{
     self, GAP_MAX_EVENT, GAP_MIN_EVENT, Impact, ImpactRegime, MAX_IMPACTS, MIN_IMPACT_INTERVAL,
     MIN_REBOUND_EXCURSION, RELEASE_EVENT, StopSide,
 };
+use super::walls::{self, Tip, WALL_EVENT, WALL_RELEASE_EVENT};
 use crate::beam::BandedError;
 use crate::friction::{Friction, JointMode};
 use crate::impulse::{
-    Contact, ImpulseError, ImpulseProblem, Outcome, solve_cable_event, solve_continuous, solve_fe,
+    Contact, ImpulseError, ImpulseProblem, Outcome, Regime, solve_cable_event, solve_continuous,
+    solve_fe,
 };
 use crate::integrate::{
     Direction, IntegrateError, Method, OdeSystem, Options, Radau5Options, SampleClock, Stats,
@@ -301,10 +304,11 @@ pub struct Sample {
     pub energy_balance: f64,
     /// H(t) − A(t) − H(0), kg m²/s: zero up to integration error.
     pub momentum_balance: f64,
-    /// Impacts on the joint stops so far (`[[stop]]`; 0 without stops).
+    /// Impacts on the joint stops and the wall so far (`[[stop]]`; 0 without stops).
     pub impacts: usize,
     /// Reaction torque of a joint stop on the hub while it holds the joint (persistent
-    /// contact, [`crate::dynamics::stops`]), N m; 0 otherwise.
+    /// contact, [`crate::dynamics::stops`]), plus the moment λ a1 of the wall's force about
+    /// the joint while it holds the tip ([`crate::dynamics::walls`]), N m; 0 otherwise.
     pub stop_torque: f64,
 }
 
@@ -443,12 +447,16 @@ pub struct Summary {
     pub stick_resets: usize,
     /// Sum of |reset impulse|, N m s.
     pub reset_impulse_total: f64,
-    /// The impacts on the joint stops, in time order ([`crate::dynamics::stops`]): the
-    /// last one of an accumulating series is plastic, regime "held".
+    /// The impacts on the joint stops and the wall, in time order
+    /// ([`crate::dynamics::stops`], [`crate::dynamics::walls`]): the last one of an
+    /// accumulating series is plastic, regime "held".
     pub impacts: Vec<Impact>,
     /// Time from which the joint stays held at a stop to the end, s (None: it does not
     /// end held).
     pub held_from: Option<f64>,
+    /// Time from which the tip stays held on the wall to the end, s (None: it does not end
+    /// held; [`crate::dynamics::walls`]).
+    pub tip_held_from: Option<f64>,
     /// E(0), J.
     pub initial_energy: f64,
     /// E at the end, J.
@@ -531,7 +539,16 @@ pub(crate) struct ArmSystem {
     pub(crate) joint: Joint,
     /// The joint stops (None: none).
     pub(crate) stop: Option<JointStop>,
+    /// The wall (None: none), and whether the tip is held on it (persistent contact,
+    /// [`crate::dynamics::walls`]).
+    pub(crate) wall: Option<Wall>,
+    pub(crate) on_wall: bool,
+    /// c of the wall's event function g + c, set where the tip leaves the wall
+    /// ([`ArmSystem::rebase_wall_event`]).
+    wall_offset: f64,
     acc: Vec<f64>,
+    /// Scratch of the coordinates' length (the wall's force response).
+    response: Vec<f64>,
 }
 
 /// Torques and accelerations at one state.
@@ -540,8 +557,14 @@ struct Evaluation {
     result: HubResult,
     friction: f64,
     motor: f64,
-    /// The stop's reaction torque (held joint), N m.
+    /// The stop's reaction torque (held joint), N m, plus the moment of the wall's force
+    /// on a held tip about the joint.
     stop: f64,
+    /// The wall's force on a held tip λ, N (0 when not held), and its power λ ġ, W.
+    contact: f64,
+    contact_power: f64,
+    /// The wall's moment about the joint λ a1, N m.
+    contact_moment: f64,
 }
 
 impl ArmSystem {
@@ -564,8 +587,18 @@ impl ArmSystem {
             hub,
             joint,
             stop: None,
+            wall: None,
+            on_wall: false,
+            wall_offset: 0.0,
             acc: vec![0.0; n],
+            response: vec![0.0; n],
         }
+    }
+
+    /// The same arm with the wall `wall`.
+    pub(crate) fn with_wall(mut self, wall: Option<Wall>) -> Self {
+        self.wall = wall;
+        self
     }
 
     /// The same arm with the joint stops `stop`.
@@ -579,6 +612,7 @@ impl ArmSystem {
         self.n = cable.dofs();
         self.joint_index = 1;
         self.acc = vec![0.0; self.n];
+        self.response = vec![0.0; self.n];
         self.cable = Some(cable);
         self
     }
@@ -644,10 +678,27 @@ impl ArmSystem {
                 (Hub::Torque(motor + f), f)
             }
         };
-        let result = match &mut self.cable {
+        let mut result = match &mut self.cable {
             Some(c) => c.accelerations(q, v, hub, &mut self.acc),
             None => self.eq.accelerations(q, v, hub, &mut self.acc),
         };
+        // A tip held on the wall: its normal force keeps g̈ = 0 (the FE models only; a
+        // locked or driven hub keeps its prescribed q̈1, the holding torque changes).
+        let (mut contact, mut contact_power, mut contact_moment) = (0.0, 0.0, 0.0);
+        if let (true, Some(wall), None) = (self.on_wall, self.wall, &self.cable) {
+            let locked = matches!(hub, Hub::Acceleration(_));
+            let (lambda, moment, torque, power) = walls::holding_force(
+                &mut self.eq,
+                &wall,
+                q,
+                v,
+                &mut self.acc,
+                locked,
+                &mut self.response,
+            );
+            result.torque += torque;
+            (contact, contact_power, contact_moment) = (lambda, power, moment);
+        }
         let (friction, motor, stop) = match joint {
             Joint::Driven => (0.0, result.torque, 0.0),
             Joint::Friction(JointMode::Stick) => (result.torque - motor, motor, 0.0),
@@ -659,8 +710,47 @@ impl ArmSystem {
             result,
             friction,
             motor,
-            stop,
+            stop: stop + contact_moment,
+            contact,
+            contact_power,
+            contact_moment,
         }
+    }
+
+    /// Rebases the wall's event function g + c at a state y where the tip leaves the wall
+    /// (a rebound, a release): c = δ − g(y) with δ = [`walls::EVENT_MARGIN`] l, so that
+    /// the event function starts at +δ. The located impact leaves g on the far side of
+    /// its root (slightly negative, Brent's method); without the rebase a rebound that
+    /// returns within the integrator's next step would start and end that step below 0
+    /// and its return would not be seen (found on a 0.76 m/s strike whose 13th
+    /// sub-impact returned 2e-5 s later: the tip passed the wall by 5 cm). The return is
+    /// then located at g = −c, within 2δ of the wall.
+    pub(crate) fn rebase_wall_event(&mut self, y: &[f64]) {
+        if let Some(wall) = self.wall {
+            let tip = self.tip(y);
+            self.wall_offset = walls::EVENT_MARGIN * tip.length - tip.gap(&wall);
+        }
+    }
+
+    /// The tip's position and axes at state y (the FE models).
+    pub(crate) fn tip(&self, y: &[f64]) -> Tip {
+        let mesh = self.eq.mesh();
+        Tip::new(mesh.length, y[0], y[mesh.tip()])
+    }
+
+    /// The gap rate ġ and acceleration g̈ to the wall at state y in joint mode `joint` (the
+    /// FE models; the wall's own force included when the tip is held).
+    fn wall_rates(&mut self, t: f64, y: &[f64], joint: Joint, wall: &Wall) -> (f64, f64) {
+        let n = self.n;
+        let tip_index = self.eq.mesh().tip();
+        self.evaluate(t, y, joint);
+        let tip = self.tip(y);
+        let (a1, a2) = tip.gap_jacobian(wall);
+        let (q1dot, q6dot) = (y[n], y[n + tip_index]);
+        (
+            a1 * q1dot + a2 * q6dot,
+            a1 * self.acc[0] + a2 * self.acc[tip_index] + tip.gap_curvature(wall, q1dot, q6dot),
+        )
     }
 
     /// The friction torque that would hold the joint at this state, N m.
@@ -681,12 +771,18 @@ impl OdeSystem for ArmSystem {
         dydt[..n].copy_from_slice(&y[n..2 * n]);
         dydt[n..2 * n].copy_from_slice(&self.acc);
         let q1dot = self.joint_rate(y);
-        dydt[2 * n] = e.result.torque * q1dot - e.result.damping_power;
-        dydt[2 * n + 1] = e.result.torque;
+        dydt[2 * n] = e.result.torque * q1dot - e.result.damping_power + e.contact_power;
+        dydt[2 * n + 1] = e.result.torque + e.contact_moment;
     }
 
     fn event_count(&self) -> usize {
-        if self.stop.is_some() { 6 } else { 3 }
+        if self.wall.is_some() {
+            8
+        } else if self.stop.is_some() {
+            6
+        } else {
+            3
+        }
     }
 
     fn events(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
@@ -722,11 +818,21 @@ impl OdeSystem for ArmSystem {
                 }
             }
         }
+        if let Some(wall) = self.wall {
+            if self.on_wall {
+                // Release: the wall's force falling through 0.
+                g[WALL_RELEASE_EVENT] = self.evaluate(t, y, self.joint).contact;
+            } else {
+                g[WALL_EVENT] = self.tip(y).gap(&wall) + self.wall_offset;
+            }
+        }
     }
 
     fn event_direction(&self, index: usize) -> Direction {
         match (index, self.joint) {
-            (GAP_MAX_EVENT | GAP_MIN_EVENT, _) => Direction::Falling,
+            (GAP_MAX_EVENT | GAP_MIN_EVENT | WALL_EVENT | WALL_RELEASE_EVENT, _) => {
+                Direction::Falling
+            }
             (RELEASE_EVENT, _) => Direction::Rising,
             (2, _) => Direction::Rising,
             (_, Joint::Friction(JointMode::Stick)) => Direction::Rising,
@@ -955,7 +1061,8 @@ pub fn simulate(
         Joint::Free
     };
     let mut sys = ArmSystem::new(eq, motion.friction, motion.control, motion.hub, joint)
-        .with_stop(motion.joint_stop);
+        .with_stop(motion.joint_stop)
+        .with_wall(motion.wall);
     let (q, v) = match settings.model {
         Model::GeometricallyExact => {
             let (cable, p, pv) = cable_start(problem, elements, motion, &q, &mut st)?;
@@ -1011,6 +1118,42 @@ pub fn simulate(
         settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(0.0);
         held_from = matches!(sys.joint, Joint::Held(_)).then_some(0.0);
     }
+    // A tip starting on the wall: an impact at t = 0 if it moves into it, else held there
+    // if the arm pushes into it.
+    let mut tip_held_from: Option<f64> = None;
+    let mut failure = None;
+    if let Some(wall) = sys.wall {
+        let tip = sys.tip(&y);
+        if tip.gap(&wall) <= walls::CONTACT_GAP * tip.length {
+            let (rate, _) = sys.wall_rates(0.0, &y, sys.joint, &wall);
+            if rate < 0.0 {
+                match wall_impact(&mut sys, 0.0, &mut y) {
+                    Ok((impact, reset)) => {
+                        impacts.push(impact);
+                        if let Some(i) = reset {
+                            resets += 1;
+                            reset_total += i.abs();
+                        }
+                    }
+                    Err(e) => {
+                        failure = Some(Failure {
+                            time: 0.0,
+                            reason: format!("the impact on the wall at t = 0: {e}"),
+                        });
+                    }
+                }
+            } else if rate == 0.0 {
+                sys.on_wall = true;
+                if sys.evaluate(0.0, &y, sys.joint).contact.partial_cmp(&0.0)
+                    != Some(std::cmp::Ordering::Greater)
+                {
+                    sys.on_wall = false;
+                }
+            }
+            settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(0.0);
+            tip_held_from = sys.on_wall.then_some(0.0);
+        }
+    }
 
     let propagation = motion.propagation().map_err(|reason| {
         SimulationError::Unsupported(format!("integrator = \"exact\": {reason}"))
@@ -1057,7 +1200,6 @@ pub fn simulate(
     let mut raw: Vec<(f64, Option<ArmOutputs>)> = Vec::new();
     let mut raw_y: Vec<f64> = Vec::new();
     let dim = y.len();
-    let mut failure = None;
     let mut events = 0u64;
     // The continuous-time extremes (`dynamics::peaks`): a copy of the system evaluates the
     // outputs on the integrators' steps while `sys` is lent to the propagator.
@@ -1071,10 +1213,14 @@ pub fn simulate(
     let mut last_progress = Instant::now();
     let mut reached = 0.0f64;
 
-    loop {
+    // The deepest penetration of the wall by the tip at a sample, m, and its time.
+    let mut deepest_wall = (0.0f64, 0.0f64);
+
+    while failure.is_none() {
         raw.clear();
         raw_y.clear();
         probe.joint = sys.joint;
+        probe.on_wall = sys.on_wall;
         propagator.set_step_budget(settings.max_steps.saturating_sub(propagator.stats().steps));
         let phase_start = propagator.time();
         let first_sample = samples.len();
@@ -1141,6 +1287,12 @@ pub fn simulate(
                     }
                 }
             }
+            if let Some(wall) = sys.wall {
+                let gap = Tip::new(o.tip_axial, s.joint_angle, s.tip_deflection).gap(&wall);
+                if -gap > deepest_wall.0 {
+                    deepest_wall = (-gap, t);
+                }
+            }
             peaks.record(t, [s.tip_deflection, s.root_moment, s.tip_shear]);
             samples.push(s);
         }
@@ -1188,12 +1340,43 @@ pub fn simulate(
                         failure = Some(Failure {
                             time,
                             reason: format!(
-                                "more than {MAX_IMPACTS} impacts on the joint stops (chattering)"
+                                "more than {MAX_IMPACTS} impacts on the stops (chattering)"
                             ),
                         });
                         break;
                     }
                     settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
+                } else if index == WALL_EVENT {
+                    match wall_impact(&mut sys, time, &mut ye) {
+                        Ok((impact, reset)) => {
+                            impacts.push(impact);
+                            if let Some(i) = reset {
+                                resets += 1;
+                                reset_total += i.abs();
+                            }
+                        }
+                        Err(e) => {
+                            failure = Some(Failure {
+                                time,
+                                reason: format!("the impact on the wall: {e}"),
+                            });
+                            break;
+                        }
+                    }
+                    if impacts.len() > MAX_IMPACTS {
+                        failure = Some(Failure {
+                            time,
+                            reason: format!(
+                                "more than {MAX_IMPACTS} impacts on the wall (chattering)"
+                            ),
+                        });
+                        break;
+                    }
+                    settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
+                } else if index == WALL_RELEASE_EVENT {
+                    // The wall's force would pull: the tip leaves it.
+                    sys.on_wall = false;
+                    sys.rebase_wall_event(&ye);
                 } else if index == RELEASE_EVENT {
                     // The stop's reaction would pull: the joint leaves it at rest.
                     sys.joint = match sys.friction {
@@ -1237,6 +1420,11 @@ pub fn simulate(
                 held_from = match sys.joint {
                     Joint::Held(_) => held_from.or(Some(time)),
                     _ => None,
+                };
+                tip_held_from = if sys.on_wall {
+                    tip_held_from.or(Some(time))
+                } else {
+                    None
                 };
                 if let Err(e) = propagator.restart(&mut sys, time, &ye) {
                     failure = Some(Failure {
@@ -1330,6 +1518,16 @@ pub fn simulate(
             HUB_INERTIA_WARNING_RATIO,
         ));
     }
+    if deepest_wall.0 > PENETRATION_WARNING * length {
+        warnings.push(format!(
+            "the tip passes the wall by {} m at t = {} s: an impact the event search did not \
+             locate (a grazing contact), or the held contact's drift, beyond the {} m per m of \
+             length the located impacts leave",
+            sig(deepest_wall.0),
+            sig(deepest_wall.1),
+            PENETRATION_WARNING
+        ));
+    }
     if deepest_penetration.0 > PENETRATION_WARNING {
         warnings.push(format!(
             "the hub angle passes a joint stop by {} rad at t = {} s: an impact the event \
@@ -1388,6 +1586,7 @@ pub fn simulate(
         stick_slip_switches: switches,
         stick_resets: resets,
         reset_impulse_total: reset_total,
+        tip_held_from: if sys.on_wall { tip_held_from } else { None },
         held_from: if matches!(sys.joint, Joint::Held(_)) {
             held_from
         } else {
@@ -1439,6 +1638,11 @@ pub(crate) fn reset_hub(sys: &mut ArmSystem, y: &mut [f64], target: f64) -> (f64
     if sys.joint_rate(y) == target {
         return (0.0, 0.0);
     }
+    if let (true, Some(wall), None) = (sys.on_wall, sys.wall, &sys.cable) {
+        if let Some(done) = reset_hub_on_wall(sys, y, target, &wall) {
+            return done;
+        }
+    }
     let (q, rest) = y.split_at_mut(n);
     let v = &mut rest[..n];
     let before = sys.kinetic_energy(q, v);
@@ -1447,6 +1651,155 @@ pub(crate) fn reset_hub(sys: &mut ArmSystem, y: &mut [f64], target: f64) -> (f64
     y[2 * n] += after - before;
     y[2 * n + 1] += impulse;
     (impulse, after - before)
+}
+
+/// [`reset_hub`] with the tip held on the wall: the hub impulse ι and the wall's normal
+/// impulse P on the tip together bring q̇1 to `target` and keep ġ = 0 (two linear
+/// conditions on the responses M⁻¹e₀ and M⁻¹Jᵀn); ι and P's moment P a1 are booked into
+/// A, ΔT into W. None when P would pull (P < 0): the tip then leaves the wall
+/// (`sys.on_wall` cleared) and the plain hub reset applies.
+fn reset_hub_on_wall(
+    sys: &mut ArmSystem,
+    y: &mut [f64],
+    target: f64,
+    wall: &Wall,
+) -> Option<(f64, f64)> {
+    let n = sys.n;
+    let tip_index = sys.eq.mesh().tip();
+    let tip = sys.tip(y);
+    let (a1, a2) = tip.gap_jacobian(wall);
+    let q = y[..n].to_vec();
+    let mut hub = vec![0.0; n];
+    let unit = sys.eq.hub_velocity_reset(&q, &mut hub, 1.0);
+    for h in hub.iter_mut() {
+        *h /= unit;
+    }
+    let mut normal = vec![0.0; n];
+    sys.eq
+        .tip_force_response(&q, tip.rotating(wall.normal), false, &mut normal);
+    let (v0, g0) = (y[n], a1 * y[n] + a2 * y[n + tip_index]);
+    // [h₀ w₀; a·h a·w] (ι, P) = (target − q̇1, −ġ)
+    let (m00, m01) = (hub[0], normal[0]);
+    let (m10, m11) = (
+        a1 * hub[0] + a2 * hub[tip_index],
+        a1 * normal[0] + a2 * normal[tip_index],
+    );
+    let det = m00 * m11 - m01 * m10;
+    let (r0, r1) = (target - v0, -g0);
+    let iota = (r0 * m11 - m01 * r1) / det;
+    let p = (m00 * r1 - m10 * r0) / det;
+    if p.is_nan() || p < 0.0 || !iota.is_finite() {
+        sys.on_wall = false;
+        sys.rebase_wall_event(y);
+        return None;
+    }
+    let before = sys.kinetic_energy(&q, &y[n..2 * n]);
+    for i in 0..n {
+        y[n + i] += iota * hub[i] + p * normal[i];
+    }
+    y[n] = target;
+    let after = sys.kinetic_energy(&q, &y[n..2 * n]);
+    y[2 * n] += after - before;
+    y[2 * n + 1] += iota + p * a1;
+    Some((iota, after - before))
+}
+
+/// The impact of the tip on the wall at time t, state y (changed in place), and the modes
+/// after it (set in `sys`): the impact process with the wall's restitution, or a plastic
+/// one (e = 0) when the rebound is slower than `rest_speed`, would return sooner than
+/// [`MIN_IMPACT_INTERVAL`] or go less far than [`walls::MIN_GAP_EXCURSION`] — the tip is
+/// then held on the wall if the wall's force is compressive ([`crate::dynamics::walls`]).
+/// Returns the impact and the stick reset's impulse when the joint's rate fell into the
+/// Karnopp band.
+fn wall_impact(
+    sys: &mut ArmSystem,
+    t: f64,
+    y: &mut [f64],
+) -> Result<(Impact, Option<f64>), ImpulseError> {
+    let wall = sys.wall.expect("a wall impact needs a wall");
+    let n = sys.n;
+    sys.on_wall = false;
+    let solve = |sys: &mut ArmSystem, y: &[f64], e: f64| {
+        let (q, v) = (&y[..n], &y[n..2 * n]);
+        let impact = walls::wall_impact(&mut sys.eq, &wall, q, v, e)?;
+        let mut after = y.to_vec();
+        for (a, d) in after[n..2 * n].iter_mut().zip(&impact.velocity_change) {
+            *a += d;
+        }
+        let before = sys.kinetic_energy(q, v);
+        let de = sys.kinetic_energy(&after[..n], &after[n..2 * n]) - before;
+        after[2 * n] += de;
+        after[2 * n + 1] += impact.moment;
+        Ok::<_, ImpulseError>((after, impact, de))
+    };
+    let (mut after, mut impact, mut de) = solve(sys, y, wall.restitution)?;
+    let speed = impact.process.velocity[1];
+    let mut plastic = speed < wall.rest_speed;
+    if !plastic {
+        // Decelerated back onto the wall by g̈⁺: the next impact after 2ġ⁺/|g̈⁺|, the tip
+        // at most (ġ⁺)²/(2|g̈⁺|) from the wall in between.
+        let rate = sys.joint_rate(&after);
+        let mode = match (sys.joint, sys.friction) {
+            (Joint::Driven, _) => Joint::Driven,
+            (_, Some(f)) if rate.abs() < f.stick_band => Joint::Friction(JointMode::Stick),
+            _ => moving_mode(sys, rate),
+        };
+        let (_, acc) = sys.wall_rates(t, &after, mode, &wall);
+        let resolution = walls::MIN_GAP_EXCURSION * sys.eq.mesh().length;
+        if acc < 0.0
+            && (2.0 * speed < MIN_IMPACT_INTERVAL * acc.abs()
+                || speed * speed < 2.0 * resolution * acc.abs())
+        {
+            plastic = true;
+        }
+    }
+    if plastic {
+        (after, impact, de) = solve(sys, y, 0.0)?;
+    }
+    y.copy_from_slice(&after);
+    if plastic {
+        sys.on_wall = true;
+    }
+    // The joint after the jump: stuck (with the band's reset) or slipping, free, driven.
+    let rate = sys.joint_rate(y);
+    let mut reset = None;
+    match (sys.joint, sys.friction) {
+        (Joint::Driven, _) => {}
+        (_, Some(f)) if rate.abs() < f.stick_band => {
+            let (i, _) = reset_hub(sys, y, 0.0);
+            reset = (i != 0.0).then_some(i);
+            sys.joint = at_rest_mode(sys, t, y);
+        }
+        _ if rate == 0.0 => sys.joint = at_rest_mode(sys, t, y),
+        _ => sys.joint = moving_mode(sys, rate),
+    }
+    if sys.on_wall
+        && sys.evaluate(t, y, sys.joint).contact.partial_cmp(&0.0)
+            != Some(std::cmp::Ordering::Greater)
+    {
+        sys.on_wall = false;
+    }
+    sys.rebase_wall_event(y);
+    let regime = if sys.on_wall {
+        ImpactRegime::Held
+    } else {
+        match impact.process.regime {
+            Regime::Slip => ImpactRegime::Slip,
+            Regime::Stick => ImpactRegime::Stick,
+            Regime::Reversal => ImpactRegime::Reversal,
+        }
+    };
+    Ok((
+        Impact {
+            time: t,
+            partner: "wall",
+            normal_impulse: impact.process.impulse[1],
+            tangential_impulse: impact.process.impulse[0],
+            energy_lost: -de,
+            regime,
+        },
+        reset,
+    ))
 }
 
 /// The stop side the hub rests against (its gap closed, `stops::CONTACT_GAP`), if any.

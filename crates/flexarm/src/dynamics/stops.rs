@@ -221,8 +221,14 @@ pub enum ImpactRegime {
     /// impact whose reaction would pull).
     Rebound,
     /// Plastic: the last impact of an accumulating series, after which the joint is held
-    /// at the stop (persistent contact).
+    /// at the stop, or the tip on the wall (persistent contact).
     Held,
+    /// A wall impact whose contact slid in one direction throughout.
+    Slip,
+    /// A wall impact whose contact stuck before its end.
+    Stick,
+    /// A wall impact whose slip stopped and reversed.
+    Reversal,
 }
 
 /// One impact of the finite motion (`summary.json` `impacts`).
@@ -230,15 +236,17 @@ pub enum ImpactRegime {
 pub struct Impact {
     /// Time of the impact, s.
     pub time: f64,
-    /// The contact partner: "joint_max" or "joint_min".
+    /// The contact partner: "joint_max", "joint_min" or "wall".
     pub partner: &'static str,
-    /// The stop impulse ι (angular, about the joint), N m s.
+    /// The stop impulse ι (angular, about the joint), N m s; for a wall the normal impulse
+    /// Λ_n ≥ 0 on the tip, N s.
     pub normal_impulse: f64,
-    /// Tangential impulse, N s: 0 for a joint stop.
+    /// Tangential impulse, N s: 0 for a joint stop; for a wall Λ_t along t_p = ẑ × (−n)
+    /// on the wall (the tip takes −Λ_t t_p).
     pub tangential_impulse: f64,
     /// Kinetic energy dissipated, J (≥ 0).
     pub energy_lost: f64,
-    /// "rebound" or "held".
+    /// "rebound" or "held" (joint stops); "slip", "stick", "reversal" or "held" (walls).
     pub regime: ImpactRegime,
 }
 

@@ -81,6 +81,21 @@
 //! (m_ob ‖W_arm‖ ≤ 1, mobility I + m_ob W_arm, as the mass form M4 of the module
 //! docs) and σ = 1 otherwise, so that m_ob ∈ [0, ∞] is covered without overflow.
 //!
+//! **Jam.** With det W = 0 the contact point has one direction of motion u only (an
+//! axially rigid FE link that is straight, q6 = 0, against a fixed wall: W = w uuᵀ). A
+//! slip that stops then stops at p_c itself (g ∥ u reaches 0 in both components at
+//! once), and the stick that follows has the normal slope det W/W_tt = 0: no normal
+//! impulse can restitute any motion, and the energetic and Newton laws' end conditions
+//! would need an infinite impulse. The contact is jammed at rest (a pivoted rigid rod on
+//! a rough wall, Stronge 2000, §5.3): the impact ends at the start of such a stick phase
+//! (slope ≤ [`JAM_SLOPE`] W_nn), with g⁺ = 0. This is a property of q6 = 0 itself, not
+//! a limit: for small q6 ≠ 0 the energetic law's restitution in stick needs a normal
+//! impulse ∝ 1/q6 whose axial part, through the lever q6, still turns the hub by a finite
+//! rate (the energy e² × the compression work is returned). (Poisson's law adds e p_c
+//! along W's null direction, which changes no velocity.) Found by the wall impacts'
+//! property test (`dynamics::walls`), where the process's ΔT had disagreed with the arm's
+//! kinetic-energy change by 19 % at q6 = 0 (a restitution impulse of 1.8e7 N s).
+//!
 //! **Impressed impulses** act first: the process starts from the relative velocity g⁰
 //! they leave (the arm's velocity after them, the object's v⁻ + I_ob/m_ob), and the
 //! laws refer to that g⁰. Without impressed impulses g⁰ = g⁻ and the limits above
@@ -114,6 +129,10 @@
 use super::ImpulseError;
 use crate::model::ObjectInertia;
 use serde::{Deserialize, Serialize};
+
+/// Normal slope dg_n/dp = det W/W_tt of a stick phase, per unit W_nn, at or below which
+/// the contact is *jammed* (module docs, "Jam"): restitution ends where it began.
+pub const JAM_SLOPE: f64 = 1e-9;
 
 /// How the normal impulse of a frictional collision ends (Stronge 2000, §4.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -328,6 +347,11 @@ pub fn impact_process(
                 let a = ph.slope[1];
                 // g_n = 0 exactly at p_c; a later phase starts where the previous ended.
                 let gk = if ph.start <= p_c { 0.0 } else { g0[1].max(0.0) };
+                // A jammed stick (module docs, "Jam"): no normal motion is left to restitute.
+                if ph.regime == Regime::Stick && a <= JAM_SLOPE * wnn {
+                    found = Some(from);
+                    break;
+                }
                 let d = match law {
                     RestitutionLaw::Newton => {
                         if target <= gk {

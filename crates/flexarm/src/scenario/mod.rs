@@ -54,10 +54,16 @@
 //! | `control.torque` | N m | finite | 0 |
 //! | `control.stiffness`, `control.damping` | N m/rad, N m s/rad | ≥ 0 | 0 |
 //! | `control.set_angle` | rad | finite; needs `control.stiffness` > 0 | 0 |
-//! | `stop[i].kind` | – | "joint" (a hard stop of the hub angle; at most one; "wall" is refused: not available yet); refused with `hub.motion = "spin_up"` | required |
+//! | `stop[i].kind` | – | "joint" (a hard stop of the hub angle; at most one) or "wall" (a plane the tip must not cross, [`crate::dynamics::walls`]; at most one; FE models only); both refused with `hub.motion = "spin_up"` | required |
 //! | `stop[i].min_angle`, `stop[i].max_angle` | rad | finite, min < max, at least one given; the initial angle `pre_impact.joint_angle` within them | none |
 //! | `stop[i].restitution` | – | [0, 1], Newton's coefficient on the hub rate ([`crate::dynamics::stops`]) | required |
 //! | `stop[i].rest_rate` | rad/s | > 0, ≥ `friction.stick_band` with `[friction]`; a rebound slower than this ends in persistent contact | `friction.stick_band` with `[friction]`, else 1e-6 |
+//! | `stop[i].point` (wall) | m | two finite numbers: a point of the wall (inertial); the joint (origin) strictly on the side `normal` points to | required |
+//! | `stop[i].normal` (wall) | – | two finite numbers, not both 0 (normalized): towards the side the tip keeps; the tip at the start (`pre_impact`) on that side, gap ≥ 0 | required |
+//! | `stop[i].restitution` (wall) | – | [0, 1], in the sense of `restitution_law` | required |
+//! | `stop[i].friction_coefficient` (wall) | – | [0, 10⁶], Coulomb's μ of the tip on the wall, in the impacts | 0 |
+//! | `stop[i].restitution_law` (wall) | – | "newton", "poisson", "energetic" ([`crate::impulse::process`]) | "energetic" |
+//! | `stop[i].rest_speed` (wall) | m/s | > 0; a rebound off the wall slower than this ends in persistent contact | 1e-6 |
 //!
 //! A section that is absent switches its effect off (no friction, no damping, no motor).
 //! `[friction]` and `[control]` are refused with `hub.motion = "spin_up"`: the
@@ -77,10 +83,11 @@ mod magnitudes;
 pub mod overrides;
 mod reader;
 
-use crate::dynamics::settings::DEFAULT_REST_RATE;
+use crate::dynamics::settings::{DEFAULT_REST_RATE, DEFAULT_REST_SPEED};
+use crate::dynamics::walls::Tip;
 use crate::dynamics::{
     Control, Damping, FiniteMotion, HubMotion, InitialState, Integrator, JointStop, Model,
-    Propagation, SimulationSettings,
+    Propagation, SimulationSettings, Wall,
 };
 use crate::friction::{DEFAULT_STICK_BAND, Friction};
 use crate::impulse::{
@@ -259,8 +266,9 @@ impl Scenario {
                 .map(|s| read_control(&s))
                 .transpose()?,
             joint_stop: None,
+            wall: None,
         };
-        motion.joint_stop = read_stops(&root, &state, &motion)?;
+        (motion.joint_stop, motion.wall) = read_stops(&root, &arm, &state, &motion)?;
         // Only `integrator = "exact"` on a scenario the exact propagator cannot serve
         // fails to resolve ("auto" falls back to DOP853).
         let propagation = motion.propagation().map_err(|reason| {
@@ -791,28 +799,31 @@ fn read_control(s: &Section) -> Result<Control, ScenarioError> {
 }
 
 /// The contact partners of the finite motion, `[[stop]]`: at most one `kind = "joint"`
-/// (a hard stop of the hub angle; both bounds go into it). Walls (`kind = "wall"`) are
-/// refused by name: not available yet.
+/// (a hard stop of the hub angle; both bounds go into it) and at most one `kind = "wall"`
+/// (a plane the tip must not cross).
 fn read_stops(
     root: &Section,
+    arm: &Arm,
     state: &ArmState,
     motion: &FiniteMotion,
-) -> Result<Option<JointStop>, ScenarioError> {
+) -> Result<(Option<JointStop>, Option<Wall>), ScenarioError> {
     let items = root.array_of_tables("stop")?;
     let mut joint: Option<JointStop> = None;
+    let mut wall: Option<Wall> = None;
     for s in &items {
         if !s.has("kind") {
-            return Err(s.error("kind", "missing (required: \"joint\")"));
+            return Err(s.error("kind", "missing (required: \"joint\" or \"wall\")"));
         }
-        if let Some(toml::Value::String(k)) = s.get("kind") {
-            if k == "wall" {
+        if s.choice_or("kind", "joint", &["joint", "wall"])? == "wall" {
+            if wall.is_some() {
                 return Err(s.error(
                     "kind",
-                    "= \"wall\": walls are not available yet (the tip's contact with a plane); allowed: \"joint\"",
+                    "a second wall: one wall per scenario is supported (the tip between two walls is not available yet)",
                 ));
             }
+            wall = Some(read_wall(s, arm, state, motion)?);
+            continue;
         }
-        s.choice_or("kind", "joint", &["joint"])?;
         s.finish(&["kind", "min_angle", "max_angle", "restitution", "rest_rate"])?;
         if joint.is_some() {
             return Err(s.error(
@@ -885,7 +896,102 @@ fn read_stops(
             rest_rate,
         });
     }
-    Ok(joint)
+    Ok((joint, wall))
+}
+
+/// Largest `stop.friction_coefficient` (as `event.friction_coefficient`).
+const MAX_WALL_FRICTION: f64 = MAX_FRICTION;
+
+/// One `[[stop]] kind = "wall"`: the normal is normalized; the joint (the origin) and the
+/// tip at the start must be on its allowed side (the link between them then is too, up
+/// to its deflection: a half-plane is convex).
+fn read_wall(
+    s: &Section,
+    arm: &Arm,
+    state: &ArmState,
+    motion: &FiniteMotion,
+) -> Result<Wall, ScenarioError> {
+    s.finish(&[
+        "kind",
+        "point",
+        "normal",
+        "restitution",
+        "friction_coefficient",
+        "restitution_law",
+        "rest_speed",
+    ])?;
+    let point = s.pair_required("point", "m")?;
+    let normal = s.pair_required("normal", "-")?;
+    let restitution = s.number_required("restitution", Range::Closed(0.0, 1.0), "-")?;
+    let friction_coefficient = s.number_or(
+        "friction_coefficient",
+        0.0,
+        Range::Closed(0.0, MAX_WALL_FRICTION),
+        "-",
+    )?;
+    let restitution_law = match s.choice_or("restitution_law", "energetic", RESTITUTION_LAWS)? {
+        "newton" => RestitutionLaw::Newton,
+        "poisson" => RestitutionLaw::Poisson,
+        _ => RestitutionLaw::Energetic,
+    };
+    let rest_speed = s.number_or("rest_speed", DEFAULT_REST_SPEED, Range::Positive, "m/s")?;
+    let norm = normal[0].hypot(normal[1]);
+    if norm.is_nan() || norm <= 0.0 || !norm.is_finite() {
+        return Err(s.error(
+            "normal",
+            "is zero: the wall's normal must be a nonzero vector towards the side where the tip stays",
+        ));
+    }
+    if motion.settings.model == Model::GeometricallyExact {
+        return Err(s.error(
+            "kind",
+            "= \"wall\" with simulation.model = \"geometrically_exact\": walls are available for the FE models (linear, paper, stiffened) only, not yet for the cable",
+        ));
+    }
+    if motion.hub != HubMotion::Free {
+        return Err(s.error(
+            "kind",
+            "= \"wall\" with hub.motion = \"spin_up\": the prescribed hub cannot take the wall's impulses; remove the wall",
+        ));
+    }
+    let wall = Wall {
+        point,
+        normal: [normal[0] / norm, normal[1] / norm],
+        restitution,
+        friction_coefficient,
+        restitution_law,
+        rest_speed,
+    };
+    let joint_gap = -(wall.normal[0] * point[0] + wall.normal[1] * point[1]);
+    if joint_gap <= 0.0 {
+        return Err(s.error(
+            "point",
+            format!(
+                "= [{}, {}]: the wall passes through or behind the joint (the joint is {} m on the wrong side along the normal); the joint must be on the side the normal points to",
+                shown(point[0]),
+                shown(point[1]),
+                shown(-joint_gap)
+            ),
+        ));
+    }
+    // The event leaves the configuration unchanged: the tip starts where pre_impact puts it.
+    let l = arm.length;
+    let tip = Tip::new(l, state.joint_angle, state.deflection.eval(l));
+    let gap = tip.gap(&wall);
+    if gap < 0.0 {
+        return Err(s.error(
+            "point",
+            format!(
+                "= [{}, {}]: the tip starts {} m beyond the wall (pre_impact puts it at [{}, {}] m); the initial gap must be ≥ 0",
+                shown(point[0]),
+                shown(point[1]),
+                shown(-gap),
+                shown(tip.position[0]),
+                shown(tip.position[1])
+            ),
+        ));
+    }
+    Ok(wall)
 }
 
 #[cfg(test)]
