@@ -642,6 +642,60 @@ fn joint_stops_list_their_impacts_and_count_them_in_the_trajectory() {
 }
 
 #[test]
+fn a_wall_strike_lists_its_sub_impacts_and_plots_the_gap() {
+    // The shipped scenario: trains of sub-impacts on a wall, each ended by a plastic one.
+    let dir = scratch("wall-strike");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/wall-strike.toml");
+    let out_dir = dir.join("out");
+    let out = flexarm_in(
+        &dir,
+        &[
+            "simulate",
+            path.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s = read_summary(&out_dir);
+    assert_eq!(s["integrator"], "radau5");
+    let impacts = s["impacts"].as_array().expect("a list");
+    assert!(impacts.len() > 10, "{s}");
+    let mut held = 0;
+    for i in impacts {
+        assert_eq!(i["partner"], "wall");
+        let regime = i["regime"].as_str().unwrap();
+        assert!(
+            ["slip", "stick", "reversal", "held"].contains(&regime),
+            "{i}"
+        );
+        held += usize::from(regime == "held");
+        assert!(number(i, "normal_impulse") >= 0.0 && number(i, "energy_lost") >= 0.0);
+    }
+    assert!(held >= 1);
+    let (header, rows) = read_csv(&out_dir.join("trajectory.csv"));
+    let count = header.iter().position(|h| h == "impacts").unwrap();
+    assert!(same(rows.last().unwrap()[count], impacts.len() as f64));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("impacts.png/.svg, wall-gap.png/.svg, summary.json"),
+        "{stdout}"
+    );
+    for stem in ["impacts", "wall-gap"] {
+        for ext in ["png", "svg"] {
+            let f = out_dir.join(format!("{stem}.{ext}"));
+            assert!(std::fs::metadata(&f).is_ok_and(|m| m.len() > 1000), "{f:?}");
+        }
+    }
+    assert!(!out_dir.join("stop-gap.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_bad_stop_exits_2_naming_the_key() {
     let dir = scratch("bad-stop");
     for (stop, key) in [

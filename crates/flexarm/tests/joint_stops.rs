@@ -526,8 +526,8 @@ fn bad_stops_are_refused_naming_the_key() {
         ),
         (
             "kind = \"wall\"\nrestitution = 0.5",
-            "stop[0].kind",
-            "not available yet",
+            "stop[0].point",
+            "missing",
         ),
         (
             "kind = \"hinge\"\nrestitution = 0.5",
@@ -585,4 +585,62 @@ fn bad_stops_are_refused_naming_the_key() {
     );
     // The rest rate defaults to the Karnopp band with friction.
     assert_eq!(stop.rest_rate.to_bits(), 1e-3f64.to_bits());
+}
+
+/// Regression: the paper's arm (bare hub) turning at 1.05 rad/s into a stop 0.02 rad ahead
+/// under 0.5 N m, e = 0.5. With DOP853 the hub's return after one sub-impact fell within
+/// the integrator's next step while the located impact had left the gap on the far side of
+/// its root (−1e-17 rad): the step started and ended below 0, the return was not seen,
+/// and the hub passed the stop by 0.67 rad. The gap's event function is now rebased where
+/// the hub leaves the stop (`ArmSystem::rebase_stop_events`).
+#[test]
+fn a_quick_return_after_a_rebound_is_not_missed_by_the_integrators() {
+    let text = r#"
+[arm]
+length = 0.725
+linear_density = 0.874
+youngs_modulus = 6.5e10
+area_moment = 2.67e-10
+hub_inertia = 1.3233e-4
+tip_mass = 0.55
+
+[object]
+mass = 0.0
+velocity = [0.0, 0.0]
+
+[pre_impact]
+joint_rate = 1.0482758620689655
+
+[event]
+type = "impulse"
+
+[simulation]
+duration = 0.5
+integrator = "INTEGRATOR"
+
+[damping]
+mass_coefficient = 0.2
+stiffness_coefficient = 2e-5
+
+[control]
+torque = 0.5
+
+[[stop]]
+kind = "joint"
+max_angle = 0.02
+restitution = 0.5
+"#;
+    let dop = run(&text.replace("INTEGRATOR", "dop853"));
+    let exact = run(&text.replace("INTEGRATOR", "exact"));
+    let (d, x) = (&dop.summary, &exact.summary);
+    assert!(d.warnings.is_empty(), "{:?}", d.warnings);
+    assert!(d.failure.is_none() && x.failure.is_none());
+    assert!(dop.samples.iter().all(|s| s.joint_angle <= 0.02 + 1e-9));
+    // The first train (17 impacts, the last plastic) agrees; the exact propagator also
+    // finds four grazing contacts of 1e-13 N m s later on, below DOP853's resolution.
+    assert!(d.impacts.len() >= 17 && x.impacts.len() >= 17);
+    for (a, b) in d.impacts.iter().zip(&x.impacts).take(12) {
+        assert!((a.time - b.time).abs() < 1e-9, "{} vs {}", a.time, b.time);
+    }
+    assert!((d.final_joint_angle - x.final_joint_angle).abs() < 1e-9);
 }

@@ -350,3 +350,60 @@ fn a_tip_starting_on_the_wall_strikes_it_at_once() {
     // The rebound reverses the normal rate: the tip moves away at first.
     assert!(r.samples[1].tip_deflection < 0.0 || r.samples[1].joint_rate < 0.0);
 }
+
+#[test]
+fn a_fixed_object_struck_by_the_tip_becomes_a_wall_for_the_finite_motion() {
+    // The rotor-driven arm strikes a fixed object at t = 0 (the event, e = 0.5); the
+    // object is then a wall at the tip (normal −e⊥), so the link's vibration and the
+    // rotor bring the tip back onto it in later impacts instead of through it.
+    let text = strike("linear", "auto", "restitution = 0.5")
+        .replace(
+            "[object]\nmass = 0.0\nvelocity = [0.0, 0.0]",
+            "[object]\nfixed = true",
+        )
+        .replace(
+            "[event]\ntype = \"impulse\"",
+            "[event]\ntype = \"collision\"\nrestitution = 0.5",
+        );
+    let text = text[..text.find("[[stop]]").unwrap()].to_string();
+    let s = scenario(&text);
+    let wall = s.motion.wall.expect("the fixed object is a wall");
+    assert!((wall.point[0] - 0.725).abs() < 1e-15 && wall.point[1].abs() < 1e-15);
+    assert!(wall.normal[0].abs() < 1e-15 && (wall.normal[1] + 1.0).abs() < 1e-15);
+    let r = simulate(&s.problem, s.elements, &s.motion, &mut |_| {}).unwrap();
+    let summary = &r.summary;
+    assert_eq!(summary.integrator, "radau5");
+    assert!(summary.failure.is_none(), "{:?}", summary.failure);
+    assert!(!summary.impacts.is_empty());
+    assert!(
+        summary
+            .impacts
+            .iter()
+            .all(|i| i.partner == "wall" && i.time > 0.0)
+    );
+    let deepest = r
+        .samples
+        .iter()
+        .map(|p| {
+            let (sn, cs) = p.joint_angle.sin_cos();
+            -(0.725 * sn + p.tip_deflection * cs)
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(deepest > -1e-9, "{deepest}");
+    // With its own wall as well: refused (one wall per scenario); exact: refused.
+    let both = format!(
+        "{text}\n[[stop]]\nkind = \"wall\"\npoint = [0.0, -0.5]\nnormal = [0.0, 1.0]\nrestitution = 0.5\n"
+    );
+    let err = Scenario::from_toml_str(&both, "t.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("stop.kind") && err.contains("fixed"), "{err}");
+    let exact = text.replace("integrator = \"auto\"", "integrator = \"exact\"");
+    let err = Scenario::from_toml_str(&exact, "t.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("simulation.integrator") && err.contains("wall"),
+        "{err}"
+    );
+}

@@ -26,6 +26,11 @@
 //! the Karnopp mode at rest, or free without friction. A breakaway or a band entry at a
 //! stop the arm pushes into holds the joint at once. One state machine serves every
 //! propagator: each only locates the driver's events.
+//!
+//! A wall ([`crate::dynamics::walls`]) adds the event g₆ = g + c on the tip's gap
+//! (falling: an impact, solved by the impact process and booked in A and W) and, while the
+//! tip is held on it, g₇ = λ (falling: the wall's force would pull, the tip leaves); the
+//! held tip's normal force enters every joint mode's accelerations.
 
 use super::cable::{CableEquations, CableError, CableOptions};
 use super::equations::{ArmEquations, Hub, HubResult, Model};
@@ -546,6 +551,8 @@ pub(crate) struct ArmSystem {
     /// c of the wall's event function g + c, set where the tip leaves the wall
     /// ([`ArmSystem::rebase_wall_event`]).
     wall_offset: f64,
+    /// The same for the joint stops' gaps (upper, lower; [`ArmSystem::rebase_stop_events`]).
+    stop_offset: [f64; 2],
     acc: Vec<f64>,
     /// Scratch of the coordinates' length (the wall's force response).
     response: Vec<f64>,
@@ -590,6 +597,7 @@ impl ArmSystem {
             wall: None,
             on_wall: false,
             wall_offset: 0.0,
+            stop_offset: [0.0; 2],
             acc: vec![0.0; n],
             response: vec![0.0; n],
         }
@@ -732,6 +740,27 @@ impl ArmSystem {
         }
     }
 
+    /// Rebases the joint stops' event functions g + c at a state y where the hub leaves a
+    /// stop (a rebound, a release), as [`rebase_wall_event`](Self::rebase_wall_event) for
+    /// the wall: c = δ − g on a side whose gap g is below δ = [`walls::EVENT_MARGIN`]
+    /// max(1, |θ|), else 0. (The integrators only: the exact propagator's march bounds the
+    /// gap's closed form and finds the return after any start.)
+    pub(crate) fn rebase_stop_events(&mut self, y: &[f64]) {
+        let Some(stop) = self.stop else {
+            return;
+        };
+        let q1 = y[self.joint_index];
+        for (k, side) in [StopSide::Max, StopSide::Min].into_iter().enumerate() {
+            self.stop_offset[k] = match (stop.gap(side, q1), stop.bound(side)) {
+                (Some(gap), Some(bound)) => {
+                    let delta = walls::EVENT_MARGIN * bound.abs().max(1.0);
+                    if gap < delta { delta - gap } else { 0.0 }
+                }
+                _ => 0.0,
+            };
+        }
+    }
+
     /// The tip's position and axes at state y (the FE models).
     pub(crate) fn tip(&self, y: &[f64]) -> Tip {
         let mesh = self.eq.mesh();
@@ -810,10 +839,10 @@ impl OdeSystem for ArmSystem {
                 }
                 _ => {
                     if let Some(gap) = stop.gap(StopSide::Max, q1) {
-                        g[GAP_MAX_EVENT] = gap;
+                        g[GAP_MAX_EVENT] = gap + self.stop_offset[0];
                     }
                     if let Some(gap) = stop.gap(StopSide::Min, q1) {
-                        g[GAP_MIN_EVENT] = gap;
+                        g[GAP_MIN_EVENT] = gap + self.stop_offset[1];
                     }
                 }
             }
@@ -1112,6 +1141,7 @@ pub fn simulate(
         let rate = sys.joint_rate(&y);
         if side.sign() * rate > 0.0 {
             impacts.push(stop_impact(&mut sys, 0.0, &mut y, side));
+            sys.rebase_stop_events(&y);
         } else if rate == 0.0 {
             sys.joint = at_rest_mode(&mut sys, 0.0, &y);
         }
@@ -1336,6 +1366,7 @@ pub fn simulate(
                     };
                     let impact = stop_impact(&mut sys, time, &mut ye, side);
                     impacts.push(impact);
+                    sys.rebase_stop_events(&ye);
                     if impacts.len() > MAX_IMPACTS {
                         failure = Some(Failure {
                             time,
@@ -1379,6 +1410,7 @@ pub fn simulate(
                     sys.rebase_wall_event(&ye);
                 } else if index == RELEASE_EVENT {
                     // The stop's reaction would pull: the joint leaves it at rest.
+                    sys.rebase_stop_events(&ye);
                     sys.joint = match sys.friction {
                         Some(f) => Joint::Friction(f.mode_for(0.0, sys.holding_torque(time, &ye))),
                         None => Joint::Free,

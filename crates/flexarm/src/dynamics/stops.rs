@@ -11,6 +11,12 @@
 //! (the hub row of the modal basis, plus the quadrature terms of a cyclic rigid
 //! coordinate, `dynamics::exact`). Brent's method returns the far side of the root, so
 //! at the located impact q1 is at the stop to rounding (within it by at most ~1e-14 rad).
+//! For the integrators the gap's event function is therefore g + c, with c = δ − g reset
+//! where the hub leaves a stop (δ = 16 ulps of the bound; `ArmSystem::rebase_stop_events`,
+//! as for the walls, `dynamics::walls`): a rebound that returns within the next step
+//! would otherwise start and end that step below 0 and not be seen (measured: the
+//! paper's arm under 0.5 N m into a stop passed it by 0.67 rad with DOP853;
+//! `tests/joint_stops.rs`, the quick-return test).
 //!
 //! # The impact (Lagrange's impulsive equations)
 //! The stop acts on the joint coordinate only: its impulse ι is an angular impulse about

@@ -56,11 +56,48 @@
 //! that the balances measure the integration's drift from it), and the trajectory's
 //! `stop_torque` includes the moment. The tip leaves the wall at the event λ falling
 //! through 0 ([`WALL_RELEASE_EVENT`]). Held contact is frictionless along the wall
-//! (μ acts in the impacts only).
+//! (μ acts in the impacts only). A hub impulse while the tip is held (the Karnopp stick
+//! reset) is taken together with the wall's normal impulse that keeps ġ = 0
+//! (`simulate::reset_hub`), or leaves the wall if that impulse would pull.
+//!
+//! # Events after a rebound
+//! Brent's method leaves the located impact on the far side of the root (g slightly
+//! negative). The driver therefore locates the wall's event on g + c with c = δ − g(y⁺)
+//! reset wherever the tip leaves the wall (δ = [`EVENT_MARGIN`] l, 16 ulps): the function
+//! starts each free phase at +δ, so a rebound that returns within the integrator's next
+//! step still changes its sign (found on the wall strike below, whose 13th sub-impact
+//! returned 2e-5 s later and was missed: the tip passed the wall by 5 cm). The return is
+//! located within 2δ of the wall.
+//!
+//! # A fixed object is a wall
+//! A collision with a fixed object (`object.fixed = true`) leaves it as a wall at the tip
+//! for the finite motion ([`fixed_object_wall`]): the event itself is solved by the
+//! impulse solvers at t = 0, the later returns of the tip onto the object by this module.
+//!
+//! # What was measured
+//! Unit tests below: ġ and g̈ against central differences of g along a motion (1e-8,
+//! 1e-5); the holding force makes g̈ = 0 to 1e-10 and a locked hub's holding torque,
+//! given back as a torque, reproduces q̈1 = 0; the property test of the impacts (random
+//! states, walls, μ ∈ [0, 2], e, N ∈ [1, 7], the three FE models): no energy gain under the
+//! energetic law, ΔT (P4) = the arm's kinetic-energy change, Δp1 = (r × P)_z, g_n⁺ ≥ 0,
+//! e = 1 and μ = 0 conservative. It found the jammed stick of a straight link
+//! (`impulse::process`, "Jam"). `tests/walls.rs`: a nearly rigid arm (1 kg end effector,
+//! light very stiff link, 1e-3 kg m² hub, τ = 1 N m) against a wall with e = 0.5 — first
+//! contact at the rigid closed form's time to 1e-7 s; intervals and impulses shrinking by
+//! e' = (1 + e)a1²/(J W_nn) − 1 = 0.4971514 (the tip-mass-only closed form
+//! e − (1 + e)(J_r + J_l)/J to 1e-7) to 2e-8; held 1.5 µs before the series' limit t∞
+//! (bound 2 rest_speed/(a(1 − e')) = 2.9 µs), the wall's moment then −τ to 1e-6; the
+//! flexible strike (`scenarios/wall-strike.toml`) for `linear` (DOP853, RADAU5), `paper`
+//! and `stiffened`: trains of sub-impacts ending held, released, never a missed impact
+//! (gap ≥ −1e-9 m at every sample), balances ≤ 1e-9 (DOP853) and 1e-6 (RADAU5); e = 1,
+//! μ = 0 undamped: no energy lost at any impact (1e-13 of E).
 
-use super::equations::ArmEquations;
+use super::equations::{ArmEquations, Model};
 use super::settings::Wall;
-use crate::impulse::{ImpulseError, Process, impact_process};
+use crate::impulse::{
+    Contact, ImpulseError, ImpulseProblem, Process, RestitutionLaw, Tangential, impact_process,
+};
+use crate::model::ObjectInertia;
 
 pub use super::settings::DEFAULT_REST_SPEED;
 pub use super::stops::MIN_IMPACT_INTERVAL;
@@ -290,6 +327,51 @@ pub fn holding_force(
     }
     let rate = a1 * v[0] + a2 * v[tip_index];
     (lambda, lambda * a1, lambda * hub, lambda * rate)
+}
+
+/// The wall a collision with a fixed object (`object.fixed = true`) leaves for the
+/// finite motion (the FE models): the line through the tip's position at the event with
+/// normal −e⊥(q1) — the side the collision's normal n = e⊥ (`impulse`, the object on +n)
+/// sends the tip back to — and the event's contact law: its restitution; frictionless as
+/// μ = 0, Coulomb as given, stick as Newton's law with μ = 10⁶ (above every sticking
+/// threshold: the process then equals stick, `impulse::process`, "Limits"). So the tip's
+/// later returns onto the object are impacts on it, not passages through it. None for any
+/// other event, or the cable (walls are not available for it). The scenario reader sets it
+/// as `FiniteMotion::wall` (a scenario with its own `[[stop]] kind = "wall"` as well is
+/// refused: one wall per scenario).
+pub fn fixed_object_wall(problem: &ImpulseProblem, model: Model) -> Option<Wall> {
+    let Contact::Collision {
+        restitution,
+        tangential,
+    } = problem.event.contact
+    else {
+        return None;
+    };
+    if problem.object.inertia != ObjectInertia::Fixed || model == Model::GeometricallyExact {
+        return None;
+    }
+    let l = problem.arm.length;
+    let tip = Tip::new(
+        l,
+        problem.state.joint_angle,
+        problem.state.deflection.eval(l),
+    );
+    let (friction_coefficient, restitution_law) = match tangential {
+        Tangential::Frictionless => (0.0, RestitutionLaw::Energetic),
+        Tangential::Stick => (1e6, RestitutionLaw::Newton),
+        Tangential::Coulomb {
+            friction_coefficient,
+            law,
+        } => (friction_coefficient, law),
+    };
+    Some(Wall {
+        point: tip.position,
+        normal: [-tip.transverse[0], -tip.transverse[1]],
+        restitution,
+        friction_coefficient,
+        restitution_law,
+        rest_speed: DEFAULT_REST_SPEED,
+    })
 }
 
 #[cfg(test)]

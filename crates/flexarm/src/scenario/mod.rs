@@ -84,7 +84,7 @@ pub mod overrides;
 mod reader;
 
 use crate::dynamics::settings::{DEFAULT_REST_RATE, DEFAULT_REST_SPEED};
-use crate::dynamics::walls::Tip;
+use crate::dynamics::walls::{Tip, fixed_object_wall};
 use crate::dynamics::{
     Control, Damping, FiniteMotion, HubMotion, InitialState, Integrator, JointStop, Model,
     Propagation, SimulationSettings, Wall,
@@ -269,6 +269,23 @@ impl Scenario {
             wall: None,
         };
         (motion.joint_stop, motion.wall) = read_stops(&root, &arm, &state, &motion)?;
+        // A collision with a fixed object leaves it as a wall at the tip (`dynamics::walls`).
+        let problem_for_wall = ImpulseProblem {
+            arm: arm.clone(),
+            object: object.clone(),
+            state: state.clone(),
+            event: event.clone(),
+        };
+        if let Some(w) = fixed_object_wall(&problem_for_wall, motion.settings.model) {
+            if motion.wall.is_some() {
+                return Err(ScenarioError::new(
+                    source_name,
+                    "stop.kind".into(),
+                    "= \"wall\" with a collision on a fixed object (object.fixed = true), which is itself a wall at the tip for the finite motion: one wall per scenario; remove the [[stop]] wall or give the object a mass",
+                ));
+            }
+            motion.wall = Some(w);
+        }
         // Only `integrator = "exact"` on a scenario the exact propagator cannot serve
         // fails to resolve ("auto" falls back to DOP853).
         let propagation = motion.propagation().map_err(|reason| {
