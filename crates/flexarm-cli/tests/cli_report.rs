@@ -24,7 +24,7 @@ const CHROMIUM_TIMEOUT: Duration = Duration::from_secs(90);
 const WINDOW: (u32, u32) = (1280, 2400);
 
 /// The section ids, in order.
-const SECTIONS: [&str; 9] = [
+const SECTIONS: [&str; 10] = [
     "about",
     "parameters",
     "table-1",
@@ -34,6 +34,7 @@ const SECTIONS: [&str; 9] = [
     "mesh-convergence",
     "diagnostics",
     "model-choice",
+    "sub-impacts",
 ];
 
 /// A fresh scratch directory for this test process.
@@ -318,9 +319,9 @@ fn the_finite_motion_converges_in_n_for_every_initial_state() {
     );
     assert!(m.contains("Relative to N = 20, N = 10 differs"));
     // The integrators: the paper scenario's runs and the linear mesh study by the exact
-    // propagator (integrator = "auto"), the stiffened mesh study and the nonlinear models
-    // of Section 9 by RADAU5.
-    let used = "the exact propagator in Sections 6, 7, 8 and 9, RADAU5 in Sections 7 and 9";
+    // propagator (integrator = "auto"), the stiffened mesh study, the nonlinear models of
+    // Section 9 and the wall strike of Section 10 by RADAU5.
+    let used = "the exact propagator in Sections 6, 7, 8 and 9, RADAU5 in Sections 7, 9 and 10";
     assert!(section(html, "about").contains(used));
     assert!(section(html, "parameters").contains(used));
 }
@@ -369,6 +370,92 @@ fn the_stiffened_model_converges_in_n_beside_the_linear_model() {
     assert!(s.contains("for the linear model"), "the comparison");
     assert!(s.contains("stiffened model converges"));
     assert!(s.contains("N = 10 suffices") || s.contains("N = 10 does not suffice"));
+}
+
+#[test]
+fn the_wall_strike_rebounds_in_trains_of_sub_impacts_on_every_mesh() {
+    let html = &report().html;
+    let w = section(html, "sub-impacts");
+    assert!(w.contains("<h2>10. Sub-impacts: the tip strikes a wall</h2>"));
+    assert!(w.contains("scenarios/wall-strike.toml") && w.contains("RADAU5"));
+    assert!(section(html, "about").contains("scenarios/wall-strike.toml"));
+    // --quick: N = 10 and 20, one row each: N, impacts, trains, Σ Λn, its change, energy
+    // dissipated, first impact's time and impulse, first held, last impact, the two balance
+    // errors.
+    let rows = table_rows(w);
+    let counts: Vec<&str> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(counts, ["10", "20"]);
+    let value = |cell: &str| -> f64 {
+        cell.parse()
+            .unwrap_or_else(|_| panic!("{cell} is not a number"))
+    };
+    let mut first_times = Vec::new();
+    for row in &rows {
+        assert_eq!(row.len(), 12, "{row:?}");
+        let impacts: usize = row[1].parse().unwrap();
+        assert!(impacts > 10, "{row:?}");
+        // Every train ends with a held impact (none is marked "not held"), and the trains
+        // hold every impact.
+        let trains: Vec<usize> = row[2]
+            .split(" + ")
+            .map(|t| t.parse().unwrap_or_else(|_| panic!("train {t} in {row:?}")))
+            .collect();
+        assert!(
+            !trains.is_empty() && trains.iter().all(|&n| n >= 1),
+            "{row:?}"
+        );
+        assert_eq!(trains.iter().sum::<usize>(), impacts, "{row:?}");
+        let (total, dissipated) = (value(row[3]), value(row[5]));
+        assert!(total > 0.0 && dissipated > 0.0, "{row:?}");
+        // The first impact comes first, the tip is held later, the last impact last, all
+        // within the 0.3 s simulated.
+        let (first, impulse, held, last) =
+            (value(row[6]), value(row[7]), value(row[8]), value(row[9]));
+        assert!(impulse > 0.0 && impulse <= total, "{row:?}");
+        assert!(
+            0.0 < first && first < held && held <= last && last < 0.3,
+            "{row:?}"
+        );
+        first_times.push(first);
+        // The balances close across the impacts.
+        assert!(value(row[10]) < 1e-6 && value(row[11]) < 1e-6, "{row:?}");
+    }
+    assert_eq!(rows[0][4], "–");
+    assert!(rows[1][4].ends_with(" %"), "{:?}", rows[1]);
+    // The approach is the same on both meshes.
+    assert!(
+        (first_times[0] - first_times[1]).abs() < 1e-9,
+        "{first_times:?}"
+    );
+    // The first impacts, mesh by mesh: N, then time and impulse of each, in time order.
+    let start = w.find("<h3>The first").expect("the first impacts' table");
+    let first = table_rows(&w[start..]);
+    assert_eq!(first.len(), 2);
+    for row in &first {
+        assert!(row.len() >= 5 && row.len() % 2 == 1, "{row:?}");
+        let times: Vec<f64> = row[1..].iter().step_by(2).map(|c| value(c)).collect();
+        assert!(times.windows(2).all(|t| t[0] < t[1]), "{row:?}");
+        assert!(
+            row[2..].iter().step_by(2).all(|c| value(c) > 0.0),
+            "{row:?}"
+        );
+    }
+    // The impact train and the gap, one series per mesh.
+    for id in ["fig-impact-train", "fig-wall-gap"] {
+        let at = w
+            .find(&format!("<figure id=\"{id}\">"))
+            .unwrap_or_else(|| panic!("figure {id}"));
+        let fig = &w[at..at + w[at..].find("</figure>").unwrap()];
+        assert!(fig.contains("<svg "), "{id}: an inline SVG");
+        for label in ["N = 10", "N = 20"] {
+            assert!(fig.contains(label), "{id}: series {label}");
+        }
+    }
+    assert!(w.contains("held (plastic), every N"));
+    assert!(w.contains("normal impulse Λₙ (N s)") && w.contains("gap n·(r − p) (mm)"));
+    // The interpretation, from the numbers.
+    assert!(w.contains("The first impact comes at t = "));
+    assert!(w.contains("sub-impacts"));
 }
 
 #[test]

@@ -18,13 +18,17 @@
 //! 7. the convergence of the finite motion in the number of elements (5 to 40, exact
 //!    propagator) for each initial state, against the paper's "5–10 elements";
 //! 8. energy, balance residuals, and the event's momentum and energy;
-//! 9. the three kinetic-energy models, and the Kane–Ryan–Banerjee spin-up.
+//! 9. the three kinetic-energy models, and the Kane–Ryan–Banerjee spin-up;
+//! 10. the sub-impacts of a tip striking a wall (`scenarios/wall-strike.toml`, the first
+//!     [`compute::WALL_DURATION`] s on 10 to 80 elements): the impact trains, the gap,
+//!     and their convergence in N.
 //!
 //! The figures are inline SVG from [`crate::plot::render_svg`]; the style sheet is
 //! inline, a content-security policy forbids any network load, and a few lines of
 //! script check after layout that every figure drew something (the headless-browser
 //! test reads the result). `--quick` shortens the paper-scenario simulations to
-//! [`compute::QUICK_DURATION`] s and the mesh study to N ≤ 20.
+//! [`compute::QUICK_DURATION`] s, the mesh study to N ≤ 20 and the wall strike to
+//! N ≤ 20.
 //!
 //! [`Scenario::paper`]: flexarm::scenario::Scenario::paper
 
@@ -43,8 +47,8 @@ pub struct ReportArgs {
     /// Output directory; the page is DIR/index.html.
     #[arg(long, value_name = "DIR", default_value = "out/report")]
     out: PathBuf,
-    /// Shorter finite-motion runs (2 s instead of 10 s; the mesh study to N ≤ 20), for
-    /// tests and previews.
+    /// Shorter finite-motion runs (2 s instead of 10 s; the mesh study and the wall
+    /// strike to N ≤ 20), for tests and previews.
     #[arg(long)]
     quick: bool,
 }
@@ -83,6 +87,7 @@ fn render(r: &compute::Results, version: &str, date: &str) -> Result<String> {
     body.push_str(&sections::mesh_convergence(r));
     body.push_str(&sections::diagnostics(r)?);
     body.push_str(&sections::model_choice(r)?);
+    body.push_str(&sections::sub_impacts(r)?);
     body.push_str(&sections::footer(r, version));
     Ok(html::page(
         "flexarm: impulsive dynamics of a flexible arm (Kövecses & Cleghorn 2004), reproduction report",

@@ -1,5 +1,6 @@
-//! Everything the report shows, computed from the built-in paper scenario; the
-//! independent pieces run in parallel on rayon's pool.
+//! Everything the report shows, computed from the built-in paper scenario and the shipped
+//! spin-up and wall-strike scenarios; the independent pieces run in parallel on rayon's
+//! pool.
 
 use anyhow::{Context, Result, anyhow};
 use flexarm::dynamics::{FiniteMotion, InitialState, Integrator, Model, SimulationRun, simulate};
@@ -14,6 +15,20 @@ use std::time::Instant;
 
 /// The Kane–Ryan–Banerjee spin-up benchmark, shipped with the project.
 pub const KANE_SCENARIO: &str = include_str!("../../../../../scenarios/kane-spin-up.toml");
+
+/// The wall strike (the tip onto a wall at 0.76 m/s), shipped with the project.
+pub const WALL_SCENARIO: &str = include_str!("../../../../../scenarios/wall-strike.toml");
+
+/// Element counts of the wall strike's mesh study (with `--quick`, the first
+/// [`QUICK_WALL_COUNTS`] of them).
+pub const WALL_COUNTS: [usize; 4] = [10, 20, 40, 80];
+
+/// How many of [`WALL_COUNTS`] the wall strike's study runs with `--quick`.
+pub const QUICK_WALL_COUNTS: usize = 2;
+
+/// Simulated time of the wall strike's runs, s (its last impact comes at 0.255–0.263 s on
+/// 10 to 80 elements; the arm then turns away).
+pub const WALL_DURATION: f64 = 0.3;
 
 /// The detachment model of variant (d): the paper's μ = 0.05 with the library's
 /// impulsive-Coulomb law |I_det| = μ |Λ|.
@@ -133,6 +148,16 @@ impl MeshStudy {
     }
 }
 
+/// The wall strike on successively finer meshes.
+pub struct WallStudy {
+    /// Element counts, increasing.
+    pub counts: Vec<usize>,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// One run per count, in order.
+    pub runs: Vec<Run>,
+}
+
 /// The impulsive event, solved four ways.
 pub struct Events {
     /// Continuous (Eq. 26), no detachment.
@@ -151,6 +176,8 @@ pub struct Results {
     pub scenario: Scenario,
     /// The spin-up benchmark scenario.
     pub kane: Scenario,
+    /// The wall-strike scenario.
+    pub wall_strike: Scenario,
     /// Whether the simulations were shortened.
     pub quick: bool,
     /// Simulated time of the paper-scenario runs, s.
@@ -173,6 +200,8 @@ pub struct Results {
     pub scan: Vec<Vec<Run>>,
     /// The finite motion over [`MESH_COUNTS`] for each initial state.
     pub mesh: MeshStudy,
+    /// The wall strike over [`WALL_COUNTS`].
+    pub walls: WallStudy,
     /// The spin-up benchmark: paper, stiffened and geometrically exact models.
     pub kane_runs: Vec<Run>,
     /// First cantilever frequency of the benchmark's beam, rad/s.
@@ -409,6 +438,38 @@ fn mesh(s: &Scenario, quick: bool) -> Result<MeshStudy> {
     })
 }
 
+/// The wall strike over [`WALL_DURATION`] s on each of [`WALL_COUNTS`] (with `--quick`
+/// the first [`QUICK_WALL_COUNTS`]), in parallel, the largest mesh first (it takes
+/// longest: RADAU5's work grows with N).
+fn walls(s: &Scenario, quick: bool) -> Result<WallStudy> {
+    let counts: Vec<usize> = if quick {
+        WALL_COUNTS[..QUICK_WALL_COUNTS].to_vec()
+    } else {
+        WALL_COUNTS.to_vec()
+    };
+    let mut motion = s.motion;
+    motion.settings.duration = WALL_DURATION.min(motion.settings.duration);
+    let mut runs = counts
+        .iter()
+        .rev()
+        .map(|&elements| Job {
+            label: format!("wall strike, N = {elements}"),
+            problem: s.problem.clone(),
+            elements,
+            motion,
+        })
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(Job::run)
+        .collect::<Result<Vec<_>>>()?;
+    runs.sort_by_key(|run| run.run.summary.elements);
+    Ok(WallStudy {
+        counts,
+        duration: motion.settings.duration,
+        runs,
+    })
+}
+
 /// Table 1 with our FE solution and the exact one.
 fn table1(problem: &ImpulseProblem) -> Result<Vec<Table1Entry>> {
     TABLE_1
@@ -475,6 +536,7 @@ pub fn all(quick: bool) -> Result<Results> {
     let started = Instant::now();
     let scenario = Scenario::paper();
     let kane = Scenario::from_toml_str(KANE_SCENARIO, "scenarios/kane-spin-up.toml")?;
+    let wall_strike = Scenario::from_toml_str(WALL_SCENARIO, "scenarios/wall-strike.toml")?;
     let duration = if quick {
         QUICK_DURATION.min(scenario.motion.settings.duration)
     } else {
@@ -483,7 +545,7 @@ pub fn all(quick: bool) -> Result<Results> {
     let (mut jobs, nv, nm) = jobs(&scenario, &kane, duration);
     let nk = jobs.len() - nv - nm;
     jobs.extend(scan_jobs(&scenario));
-    let ((runs, mesh), (table, (convergence, (modal, events)))) = rayon::join(
+    let ((runs, (mesh, walls)), (table, (convergence, (modal, events)))) = rayon::join(
         || {
             rayon::join(
                 || {
@@ -491,7 +553,7 @@ pub fn all(quick: bool) -> Result<Results> {
                         .map(Job::run)
                         .collect::<Result<Vec<_>>>()
                 },
-                || mesh(&scenario, quick),
+                || rayon::join(|| mesh(&scenario, quick), || walls(&wall_strike, quick)),
             )
         },
         || {
@@ -529,6 +591,7 @@ pub fn all(quick: bool) -> Result<Results> {
     Ok(Results {
         scenario,
         kane,
+        wall_strike,
         quick,
         duration,
         table1: table?,
@@ -539,6 +602,7 @@ pub fn all(quick: bool) -> Result<Results> {
         models,
         scan,
         mesh: mesh.context("mesh study of the finite motion")?,
+        walls: walls.context("wall strike")?,
         kane_runs,
         kane_first_frequency,
         compute_wall: started.elapsed().as_secs_f64(),

@@ -1,4 +1,4 @@
-//! The nine sections of the report, each a function from the [`Results`] to HTML.
+//! The ten sections of the report, each a function from the [`Results`] to HTML.
 
 use super::compute::{
     CONVERGENCE_COUNTS, DETACHMENT_COEFFICIENT, QUICK_DURATION, Results, Run, SCAN_DURATION,
@@ -8,6 +8,8 @@ use super::html::{esc, figure, section, table, text_table};
 use crate::format::num;
 use crate::plot::{Chart, Scale, Series, Style};
 use anyhow::Result;
+use flexarm::dynamics::stops::{Impact, ImpactRegime};
+use flexarm::dynamics::walls::{MIN_IMPACT_INTERVAL, Tip};
 use flexarm::dynamics::{InitialState, Integrator, Model, Sample, Summary};
 use flexarm::impulse::Outcome;
 use flexarm::impulse::convergence::order_from_three;
@@ -15,7 +17,7 @@ use flexarm::reference::{CONTINUOUS_TIP_RATE, ROUND_OFF_ROWS, agrees_in_printed_
 use std::fmt::Write as _;
 
 /// Section ids and headings, in order (the contents list and the tests use them).
-pub const SECTIONS: [(&str, &str); 9] = [
+pub const SECTIONS: [(&str, &str); 10] = [
     ("about", "1. What this is"),
     ("parameters", "2. Parameters"),
     ("table-1", "3. Table 1: the impulsive motion"),
@@ -28,6 +30,7 @@ pub const SECTIONS: [(&str, &str); 9] = [
     ),
     ("diagnostics", "8. Diagnostics: energy and momentum"),
     ("model-choice", "9. Model choice: the kinetic energy"),
+    ("sub-impacts", "10. Sub-impacts: the tip strikes a wall"),
 ];
 
 /// The number of the section with id `id` (for cross-references in the text).
@@ -128,9 +131,11 @@ pub fn header(r: &Results, version: &str, date: &str) -> String {
          without time steps or tolerances. On this page: {}. Every number and figure on \
          this page was computed by <code>flexarm report</code> from the built-in paper \
          scenario (<code>scenarios/paper-capture.toml</code>; Section {} also from \
-         <code>scenarios/kane-spin-up.toml</code>) when the page was generated.</p>\n",
+         <code>scenarios/kane-spin-up.toml</code>, Section {} from \
+         <code>scenarios/wall-strike.toml</code>) when the page was generated.</p>\n",
         integrator_use_text(r),
-        number("model-choice")
+        number("model-choice"),
+        number("sub-impacts")
     );
     if r.quick {
         let _ = writeln!(
@@ -138,13 +143,16 @@ pub fn header(r: &Results, version: &str, date: &str) -> String {
             "<p class=\"warning\">Quick mode (<code>--quick</code>): the finite-motion runs of \
              the paper scenario stop at {} s instead of {} s, so Fig. 3 and the settle times \
              do not cover the paper's 10 s (the mesh study of Section {} runs the whole {} s, \
-             on N ≤ {} elements only). Run <code>flexarm report</code> without \
-             <code>--quick</code> for the full figures.</p>",
+             on N ≤ {} elements only; the wall strike of Section {} on N ≤ {}). Run \
+             <code>flexarm report</code> without <code>--quick</code> for the full \
+             figures.</p>",
             short(QUICK_DURATION, 3),
             short(r.scenario.motion.settings.duration, 3),
             number("mesh-convergence"),
             short(r.mesh.duration, 3),
-            r.mesh.counts.last().copied().unwrap_or(0)
+            r.mesh.counts.last().copied().unwrap_or(0),
+            number("sub-impacts"),
+            r.walls.counts.last().copied().unwrap_or(0)
         );
     }
     out.push_str(&section(SECTIONS[0].0, &heading(0), &body));
@@ -152,7 +160,7 @@ pub fn header(r: &Results, version: &str, date: &str) -> String {
 }
 
 /// The finite-motion runs each section shows, by section id.
-fn runs_by_section(r: &Results) -> [(&'static str, Vec<&Run>); 4] {
+fn runs_by_section(r: &Results) -> [(&'static str, Vec<&Run>); 5] {
     let mesh = r.mesh.all_runs().collect();
     let models = std::iter::once(r.default_run())
         .chain(&r.models)
@@ -163,6 +171,7 @@ fn runs_by_section(r: &Results) -> [(&'static str, Vec<&Run>); 4] {
         ("mesh-convergence", mesh),
         ("diagnostics", r.variants.iter().collect()),
         ("model-choice", models),
+        ("sub-impacts", r.walls.runs.iter().collect()),
     ]
 }
 
@@ -1007,7 +1016,12 @@ pub fn finite_motion(r: &Results) -> Result<String> {
         "<p class=\"note\">Settle time: when the joint sticks for the rest of the run (– if it \
          is moving at the end). Wall time of each run while the {} runs of this report share \
          {} threads.</p>",
-        r.variants.len() + r.models.len() + r.kane_runs.len() + r.mesh.all_runs().count(),
+        r.variants.len()
+            + r.models.len()
+            + r.kane_runs.len()
+            + r.scan.iter().map(Vec::len).sum::<usize>()
+            + r.mesh.all_runs().count()
+            + r.walls.runs.len(),
         r.threads
     );
     body.push_str(&failure_note(&r.variants.iter().collect::<Vec<_>>()));
@@ -2389,6 +2403,606 @@ fn speed_scan(r: &Results) -> String {
     body
 }
 
+/// Wall impacts with a normal impulse below this count as the tiny sub-impacts at the end
+/// of a train, N s.
+const TINY_IMPULSE: f64 = 1e-5;
+
+/// How many of the first impacts the section compares across the meshes.
+const FIRST_IMPACTS: usize = 3;
+
+/// A train of sub-impacts: consecutive wall impacts up to and including a plastic one
+/// that holds the tip (or up to the end of the run).
+struct Train {
+    /// Impacts in the train.
+    impacts: usize,
+    /// Σ Λ_n over the train, N s.
+    impulse: f64,
+    /// Whether it ends held (its last impact plastic, regime "held").
+    held: bool,
+}
+
+/// The wall impacts of a run, in time order.
+fn wall_impacts(s: &Summary) -> Vec<&Impact> {
+    s.impacts.iter().filter(|i| i.partner == "wall").collect()
+}
+
+/// The trains of a run's wall impacts: each ends with a held impact; impacts after the
+/// last held one make an open train.
+fn trains(impacts: &[&Impact]) -> Vec<Train> {
+    let mut out: Vec<Train> = Vec::new();
+    let mut open = false;
+    for i in impacts {
+        if !open {
+            out.push(Train {
+                impacts: 0,
+                impulse: 0.0,
+                held: false,
+            });
+            open = true;
+        }
+        if let Some(t) = out.last_mut() {
+            t.impacts += 1;
+            t.impulse += i.normal_impulse;
+            if i.regime == ImpactRegime::Held {
+                t.held = true;
+                open = false;
+            }
+        }
+    }
+    out
+}
+
+/// "21 + 13 + 14": the impacts of each train, an open one marked.
+fn train_cell(trains: &[Train]) -> String {
+    if trains.is_empty() {
+        return "–".into();
+    }
+    trains
+        .iter()
+        .map(|t| {
+            if t.held {
+                t.impacts.to_string()
+            } else {
+                format!("{} (not held)", t.impacts)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" + ")
+}
+
+/// The wall impacts of one run of the wall strike, and their trains.
+struct WallRun<'a> {
+    /// Elements.
+    elements: usize,
+    /// The wall impacts, in time order.
+    impacts: Vec<&'a Impact>,
+    /// Their trains.
+    trains: Vec<Train>,
+    /// Σ Λ_n, N s.
+    total: f64,
+}
+
+/// The wall impacts of each run of the study.
+fn wall_runs(runs: &[Run]) -> Vec<WallRun<'_>> {
+    runs.iter()
+        .map(|run| {
+            let impacts = wall_impacts(&run.run.summary);
+            WallRun {
+                elements: run.run.summary.elements,
+                total: impacts.iter().map(|i| i.normal_impulse).sum(),
+                trains: trains(&impacts),
+                impacts,
+            }
+        })
+        .collect()
+}
+
+/// A signed relative change in % for prose and tables, with a true minus sign.
+fn percent_change(new: f64, old: f64) -> String {
+    let p = 100.0 * (new - old) / old;
+    format!(
+        "{}{} %",
+        if p >= 0.0 { "+" } else { "−" },
+        short(p.abs(), 2)
+    )
+}
+
+/// "0.63 N s at N = 10 and 0.62 N s at N = 20": one value per count, with its unit.
+fn per_count(counts: &[usize], values: &[String], unit: &str) -> String {
+    let items: Vec<String> = counts
+        .iter()
+        .zip(values)
+        .map(|(n, v)| format!("{v} {unit} at N = {n}"))
+        .collect();
+    and_list(&items)
+}
+
+/// 10. The wall strike: trains of sub-impacts, and their convergence in N.
+pub fn sub_impacts(r: &Results) -> Result<String> {
+    let i = number("sub-impacts") - 1;
+    let s = &r.wall_strike;
+    let study = &r.walls;
+    let counts = &study.counts;
+    let Some(wall) = s.motion.wall else {
+        return Ok(section(
+            SECTIONS[i].0,
+            &heading(i),
+            "<p class=\"warning\">The wall-strike scenario has no wall.</p>\n",
+        ));
+    };
+    let arm = &s.problem.arm;
+    let l = arm.length;
+    let settings = &s.motion.settings;
+    // The approach, from the first sample.
+    let (gap0, speed0) = study
+        .runs
+        .first()
+        .and_then(|run| run.run.samples.first())
+        .map_or((f64::NAN, f64::NAN), |x| {
+            let tip = Tip::new(l, x.joint_angle, x.tip_deflection);
+            let v = tip.velocity(x.joint_rate, x.tip_rate);
+            (
+                tip.gap(&wall),
+                -(wall.normal[0] * v[0] + wall.normal[1] * v[1]),
+            )
+        });
+    let mut methods: Vec<String> = Vec::new();
+    for run in &study.runs {
+        let m = run.run.summary.integrator.to_uppercase();
+        if !methods.contains(&m) {
+            methods.push(m);
+        }
+    }
+    let counts_text: Vec<String> = counts.iter().map(usize::to_string).collect();
+    let (alpha, beta) = s.motion.damping.map_or(("0".into(), "0".into()), |d| {
+        (
+            short(d.mass_coefficient, 4),
+            sci(d.stiffness_coefficient, 3),
+        )
+    });
+    let mut body = format!(
+        "<p>A wall (<code>[[stop]] kind = \"wall\"</code>, <code>dynamics::walls</code>) is a \
+         plane the tip must not cross. Here the paper's link (l = {} m) and end effector \
+         (m<sub>e</sub> = {} kg) turn on a rotor of J<sub>r</sub> = {} kg m² <span \
+         class=\"badge\">assumed</span> (the paper's hub: {} kg m²), no object, no joint \
+         friction, Rayleigh damping α = {alpha} 1/s, β = {beta} s, and the tip approaches, \
+         at {} m/s, a wall {} mm ahead (<code>scenarios/wall-strike.toml</code>): restitution \
+         e = {} (<code>restitution_law = \"{}\"</code>) and Coulomb friction μ = {} in each \
+         impact. Each impact is located as the gap g = n·(r − p) falling through 0 and \
+         resolved by the impact process in the normal impulse Λ<sub>n</sub>; a rebound slower \
+         than {} m/s, or one that would return within {} s, is plastic and holds the tip on \
+         the wall until the wall's force would pull. A <i>train</i> of sub-impacts ends with \
+         such a held impact. Simulated: the first {} s on N = {} elements, by {} \
+         (<code>integrator = \"{}\"</code>, rtol = {}, atol = {}, {} samples/s).</p>\n",
+        short(l, 6),
+        short(arm.tip_mass, 6),
+        short(arm.hub_inertia, 6),
+        sci(r.scenario.problem.arm.hub_inertia, 5),
+        short(speed0, 3),
+        short(1e3 * gap0, 3),
+        short(wall.restitution, 3),
+        wall.restitution_law.name(),
+        short(wall.friction_coefficient, 3),
+        sci(wall.rest_speed, 2),
+        sci(MIN_IMPACT_INTERVAL, 2),
+        short(study.duration, 3),
+        counts_text.join(", "),
+        and_list(&methods),
+        esc(settings.integrator.name()),
+        sci(settings.rtol, 2),
+        sci(settings.atol, 2),
+        short(settings.sample_rate, 6),
+    );
+
+    let stats = wall_runs(&study.runs);
+
+    // The table: one row per mesh.
+    let rows: Vec<Vec<String>> = study
+        .runs
+        .iter()
+        .zip(&stats)
+        .enumerate()
+        .map(|(k, (run, st))| {
+            let sm = &run.run.summary;
+            let first = st.impacts.first();
+            let held = st
+                .impacts
+                .iter()
+                .find(|i| i.regime == ImpactRegime::Held)
+                .map(|i| i.time);
+            vec![
+                st.elements.to_string(),
+                st.impacts.len().to_string(),
+                train_cell(&st.trains),
+                num(st.total, 6),
+                match k.checked_sub(1).map(|j| stats[j].total) {
+                    Some(prev) if prev != 0.0 => percent_change(st.total, prev),
+                    _ => "–".into(),
+                },
+                num(st.impacts.iter().map(|i| i.energy_lost).sum::<f64>(), 5),
+                first.map_or("–".into(), |i| num(i.time, 8)),
+                first.map_or("–".into(), |i| num(i.normal_impulse, 6)),
+                held.map_or("–".into(), |t| num(t, 6)),
+                st.impacts.last().map_or("–".into(), |i| num(i.time, 6)),
+                num(sm.energy_balance_error, 2),
+                num(sm.momentum_balance_error, 2),
+            ]
+        })
+        .collect();
+    body.push_str(&table(
+        &[
+            "N",
+            "impacts",
+            "trains: impacts each",
+            "total Σ Λ<sub>n</sub> (N s)",
+            "vs previous N",
+            "energy dissipated in impacts (J)",
+            "first impact t (s)",
+            "first impact Λ<sub>n</sub> (N s)",
+            "tip first held (s)",
+            "last impact (s)",
+            "energy-balance error",
+            "momentum-balance error",
+        ],
+        &rows,
+    ));
+    let _ = writeln!(
+        body,
+        "<p class=\"note\">Σ Λ<sub>n</sub> sums the impacts' normal impulses; while the tip is \
+         held, the wall acts by a force, not an impulse, and is not in it. Energy- and \
+         momentum-balance errors: max|E − W − E(0)| / max E and max|H − A − H(0)| / max|H| \
+         over the samples (Section {}), with the impacts' ΔT in W and moments in A. Wall \
+         time of each run, sharing {} threads with the rest of the report: {}.</p>",
+        number("diagnostics"),
+        r.threads,
+        study
+            .runs
+            .iter()
+            .map(|run| format!("N = {}: {} s", run.run.summary.elements, num(run.wall, 2)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    body.push_str(&failure_note(&study.runs.iter().collect::<Vec<_>>()));
+
+    // The first impacts, mesh by mesh.
+    let k_first = stats
+        .iter()
+        .map(|st| st.impacts.len())
+        .min()
+        .unwrap_or(0)
+        .min(FIRST_IMPACTS);
+    let first_rows: Vec<Vec<String>> = stats
+        .iter()
+        .map(|st| {
+            let mut row = vec![st.elements.to_string()];
+            for i in &st.impacts[..k_first] {
+                row.push(num(i.time, 8));
+                row.push(num(i.normal_impulse, 6));
+            }
+            row
+        })
+        .collect();
+    let mut header: Vec<String> = vec!["N".into()];
+    for k in 1..=k_first {
+        header.push(format!("t<sub>{k}</sub> (s)"));
+        header.push(format!("Λ<sub>n,{k}</sub> (N s)"));
+    }
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    if k_first > 0 {
+        let _ = writeln!(
+            body,
+            "<h3>The first {k_first} impacts</h3>\n<p>Time t<sub>k</sub> and normal impulse \
+             Λ<sub>n,k</sub> of impact k on each mesh.</p>"
+        );
+        body.push_str(&table(&header, &first_rows));
+    }
+
+    // The impact train.
+    let mut train_chart = Chart::new(
+        "Wall strike: normal impulse per impact",
+        "time t (s)",
+        "normal impulse Λₙ (N s)",
+    )
+    .with_y_scale(Scale::Log10)
+    .with_x_range(0.0, study.duration);
+    for st in &stats {
+        train_chart = train_chart.with_series(Series::markers(
+            format!("N = {}", st.elements),
+            st.impacts
+                .iter()
+                .map(|i| (i.time, i.normal_impulse))
+                .filter(|p| p.1 > 0.0),
+        ));
+    }
+    let held: Vec<(f64, f64)> = stats
+        .iter()
+        .flat_map(|st| &st.impacts)
+        .filter(|i| i.regime == ImpactRegime::Held && i.normal_impulse > 0.0)
+        .map(|i| (i.time, i.normal_impulse))
+        .collect();
+    if !held.is_empty() {
+        train_chart = train_chart.with_series(Series::markers("held (plastic), every N", held));
+    }
+    body.push_str(&figure(
+        "fig-impact-train",
+        &train_chart,
+        &format!(
+            "The impact train: Λ<sub>n</sub> of every impact on the wall against its time (log \
+             scale), for N = {}; the plastic impacts that hold the tip, ending each train, \
+             marked for every N. Within a train the impulses fall geometrically (a straight \
+             line on this axis) and the impacts crowd towards the held one.",
+            counts_text.join(", ")
+        ),
+    )?);
+
+    // The gap.
+    let mut gap_chart = Chart::new(
+        format!(
+            "Wall strike: gap of the tip to the wall, first {} s",
+            short(study.duration, 3)
+        ),
+        "time t (s)",
+        "gap n·(r − p) (mm)",
+    )
+    .with_x_range(0.0, study.duration);
+    for run in &study.runs {
+        gap_chart = gap_chart.with_series(Series::line(
+            format!("N = {}", run.run.summary.elements),
+            until(&run.run.samples, study.duration).map(|x| {
+                (
+                    x.t,
+                    1e3 * Tip::new(l, x.joint_angle, x.tip_deflection).gap(&wall),
+                )
+            }),
+        ));
+    }
+    body.push_str(&figure(
+        "fig-wall-gap",
+        &gap_chart,
+        &format!(
+            "The tip's gap to the wall g = n·(r − p), r = R(q<sub>1</sub>)(l, \
+             q<sub>6</sub>), at {} samples/s: zero at each impact and while the tip is held; \
+             the sub-impacts of a train are closer together than the samples.",
+            short(settings.sample_rate, 6)
+        ),
+    )?);
+    body.push_str(&sub_impact_interpretation(&stats));
+    Ok(section(SECTIONS[i].0, &heading(i), &body))
+}
+
+/// What the wall strike's mesh study shows, in words from the numbers.
+fn sub_impact_interpretation(stats: &[WallRun]) -> String {
+    let (Some(coarse), Some(fine)) = (stats.first(), stats.last()) else {
+        return String::new();
+    };
+    if stats.iter().any(|st| st.impacts.is_empty()) {
+        return "<p>Not every run has an impact on the wall.</p>\n".into();
+    }
+    let counts: Vec<usize> = stats.iter().map(|st| st.elements).collect();
+    let finest = fine.elements;
+    let mut out = String::from("<p>");
+    // The first impact.
+    let t1: Vec<f64> = stats.iter().map(|st| st.impacts[0].time).collect();
+    let spread = t1.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+        - t1.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    let _ = write!(
+        out,
+        "The first impact comes at t = {} s on every mesh (the times differ by at most {} \
+         s){}. ",
+        num(fine.impacts[0].time, 8),
+        sci(spread, 2),
+        if spread <= 1e-12 * fine.impacts[0].time.abs().max(1.0) {
+            ": the approach does not depend on N"
+        } else {
+            ""
+        }
+    );
+    let l1: Vec<Option<f64>> = stats
+        .iter()
+        .map(|st| Some(st.impacts[0].normal_impulse))
+        .collect();
+    let values: Vec<String> = l1.iter().map(|x| num(x.unwrap_or(f64::NAN), 5)).collect();
+    // Convergence needs three meshes to be seen: successive differences of one sign,
+    // shrinking.
+    let converging = stats.len() > 2 && monotone(&l1);
+    let order = mesh_orders(&counts, &l1).last().copied().flatten();
+    let _ = write!(
+        out,
+        "Its normal impulse is {}{}; at N = {} it differs from N = {finest}'s by {}. ",
+        per_count(&counts, &values, "N s"),
+        if converging {
+            format!(
+                ": the first impact converges in N, the successive differences keeping one \
+                 sign and shrinking{}",
+                order.map_or(String::new(), |p| format!(
+                    " (observed order {} from the three finest meshes)",
+                    num(p, 2)
+                ))
+            )
+        } else if stats.len() > 2 {
+            ": not monotone in N, so these meshes do not show it converging".to_string()
+        } else {
+            String::new()
+        },
+        coarse.elements,
+        percent_change(
+            coarse.impacts[0].normal_impulse,
+            fine.impacts[0].normal_impulse
+        )
+        .trim_start_matches(['+', '−'])
+    );
+    // The next few impacts against the finest mesh.
+    let k_first = stats
+        .iter()
+        .map(|st| st.impacts.len())
+        .min()
+        .unwrap_or(0)
+        .min(FIRST_IMPACTS);
+    if k_first > 1 && stats.len() > 1 {
+        let worst = |st: &WallRun, time: bool| {
+            (1..k_first)
+                .map(|k| {
+                    let (a, b) = (st.impacts[k], fine.impacts[k]);
+                    if time {
+                        relative(a.time, b.time)
+                    } else {
+                        relative(a.normal_impulse, b.normal_impulse)
+                    }
+                })
+                .fold(0.0, f64::max)
+        };
+        let next: Vec<String> = (2..=k_first).map(|k| k.to_string()).collect();
+        let parts: Vec<String> = stats[..stats.len() - 1]
+            .iter()
+            .map(|st| {
+                format!(
+                    "{} % in time and {} % in impulse at N = {}",
+                    sci(100.0 * worst(st, true), 2),
+                    sci(100.0 * worst(st, false), 2),
+                    st.elements
+                )
+            })
+            .collect();
+        let _ = write!(
+            out,
+            "Impacts {} differ from N = {finest}'s by at most {}.",
+            and_list(&next),
+            and_list(&parts)
+        );
+    }
+    out.push_str("</p>\n<p>");
+    // The count of sub-impacts.
+    let n_impacts: Vec<String> = stats
+        .iter()
+        .map(|st| st.impacts.len().to_string())
+        .collect();
+    let n_trains: Vec<String> = stats.iter().map(|st| st.trains.len().to_string()).collect();
+    let tiny: Vec<usize> = stats
+        .iter()
+        .map(|st| {
+            st.impacts
+                .iter()
+                .filter(|i| i.normal_impulse < TINY_IMPULSE)
+                .count()
+        })
+        .collect();
+    let same = |v: &[String]| v.windows(2).all(|w| w[0] == w[1]);
+    if same(&n_impacts) {
+        let _ = write!(
+            out,
+            "The number of sub-impacts is the same on every mesh, {}. ",
+            n_impacts[0]
+        );
+    } else {
+        let _ = write!(
+            out,
+            "The number of sub-impacts depends on the mesh: {}",
+            per_count(&counts, &n_impacts, "impacts")
+        );
+        if same(&n_trains) {
+            let _ = write!(out, ", in {} trains on every mesh. ", n_trains[0]);
+        } else {
+            let _ = write!(
+                out,
+                ", in {} trains: the trains themselves change with N. ",
+                and_list(&n_trains)
+            );
+        }
+    }
+    let tiny_text: Vec<String> = tiny.iter().map(usize::to_string).collect();
+    let _ = write!(
+        out,
+        "The late, tiny sub-impacts at the ends of the trains, Λ<sub>n</sub> below {} N s, \
+         number {}{}. ",
+        sci(TINY_IMPULSE, 1),
+        and_list(&tiny_text),
+        if same(&tiny_text) {
+            ": the same on every mesh".to_string()
+        } else if let [_, _, .., a, b] = tiny_text.as_slice() {
+            format!(
+                ": their count depends on the mesh{}",
+                if a == b {
+                    ", though the two finest meshes agree"
+                } else {
+                    ""
+                }
+            )
+        } else {
+            ": their count depends on the mesh".to_string()
+        }
+    );
+    if let [_, .., a, b] = stats {
+        let (na, nb) = (a.impacts.len(), b.impacts.len());
+        let _ = write!(
+            out,
+            "Between the two finest meshes, N = {} and {}, the count {}. ",
+            a.elements,
+            b.elements,
+            if na == nb {
+                "is the same".to_string()
+            } else {
+                format!("changes from {na} to {nb}")
+            }
+        );
+    }
+    // The total impulse.
+    let shares: Vec<f64> = stats
+        .iter()
+        .filter_map(|st| Some(st.trains.first()?.impulse / st.total))
+        .collect();
+    let (lo, hi) = shares
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        });
+    let has_shares = shares.len() == stats.len();
+    if has_shares {
+        let _ = write!(
+            out,
+            "The first train carries {}{} % of Σ Λ<sub>n</sub> on every mesh",
+            if hi - lo < 5e-4 {
+                String::new()
+            } else {
+                format!("{}–", short(100.0 * lo, 3))
+            },
+            short(100.0 * hi, 3)
+        );
+    }
+    let changes: Vec<f64> = stats
+        .windows(2)
+        .map(|w| (w[1].total - w[0].total) / w[0].total)
+        .collect();
+    if !changes.is_empty() {
+        let text: Vec<String> = stats
+            .windows(2)
+            .map(|w| {
+                format!(
+                    "{} from N = {} to {}",
+                    percent_change(w[1].total, w[0].total),
+                    w[0].elements,
+                    w[1].elements
+                )
+            })
+            .collect();
+        let shrink = changes.windows(2).all(|w| w[1].abs() < w[0].abs());
+        let one_sign = changes.windows(2).all(|w| w[1].signum() == w[0].signum());
+        let _ = write!(
+            out,
+            "{} total changes by {}{}.",
+            if has_shares { "; the" } else { "The" },
+            and_list(&text),
+            match (changes.len() > 1, shrink, one_sign) {
+                (false, _, _) => String::new(),
+                (true, true, true) => ": the changes shrink and keep one sign".into(),
+                (true, true, false) => ": the changes shrink but do not keep one sign".into(),
+                (true, false, _) => ": the changes do not shrink steadily".into(),
+            }
+        );
+    }
+    out.push_str("</p>\n");
+    out
+}
+
 /// The footer: how the page was made.
 pub fn footer(r: &Results, version: &str) -> String {
     format!(
@@ -2426,10 +3040,43 @@ mod tests {
     }
 
     #[test]
+    fn trains_end_at_each_held_impact() {
+        let impact = |time: f64, regime: ImpactRegime| Impact {
+            time,
+            partner: "wall",
+            normal_impulse: 1.0 / (1.0 + time),
+            tangential_impulse: 0.0,
+            energy_lost: 0.0,
+            regime,
+        };
+        let all = [
+            impact(0.0, ImpactRegime::Slip),
+            impact(1.0, ImpactRegime::Held),
+            impact(2.0, ImpactRegime::Stick),
+            impact(3.0, ImpactRegime::Reversal),
+            impact(4.0, ImpactRegime::Held),
+            impact(5.0, ImpactRegime::Slip),
+        ];
+        let refs: Vec<&Impact> = all.iter().collect();
+        let t = trains(&refs);
+        assert_eq!(t.len(), 3);
+        assert_eq!(
+            t.iter().map(|t| (t.impacts, t.held)).collect::<Vec<_>>(),
+            [(2, true), (3, true), (1, false)]
+        );
+        assert!((t[0].impulse - 1.5).abs() < 1e-15);
+        assert_eq!(train_cell(&t), "2 + 3 + 1 (not held)");
+        assert_eq!(train_cell(&trains(&refs[..2])), "2");
+        assert_eq!(train_cell(&[]), "–");
+        assert_eq!(percent_change(0.95, 1.0), "−5 %");
+    }
+
+    #[test]
     fn lists_read_as_prose() {
         assert_eq!(section_list(&[7]), "Section 7");
         assert_eq!(section_list(&[6, 8, 9]), "Sections 6, 8 and 9");
         assert_eq!(and_list(&["a".into(), "b".into()]), "a and b");
         assert_eq!(number("mesh-convergence"), 7);
+        assert_eq!(number("sub-impacts"), 10);
     }
 }
