@@ -119,12 +119,27 @@
 //!   linear in w for |λ| ≥ 100/s (the constant −s/λ folded into the row's polynomial; the
 //!   rounding ε|s/λ| stays below 1e-2 ε|s|), by `expm1` for the few slower terms, whose
 //!   E − 1 would cancel. So one real matrix–vector product (2k + 11 rows, 2T columns)
-//!   gives every linear quantity; T = ½|η̇|² and V = ½Σω²η² follow from z.
+//!   gives every linear quantity; T = ½|η̇|² and V = ½Σω²η² follow from z. Only the rows
+//!   the joint mode reports are in the map (a locked hub has no angle, rate or
+//!   acceleration rows, its values are fixed; a free hub no holding torque; ∫ of the hub
+//!   signal only when the quadratures use it, stuck or with k_p; a row that vanishes, as
+//!   the dissipation's without damping, is a zero): 7 to 10 of the 11 functionals. The
+//!   map is stored by blocks of rows, 16 for the coordinates and 8 for the functionals,
+//!   each block's columns contiguous, so that the block's partial sums stay in SSE2
+//!   registers over all the active columns and every entry is read once (the stuck joint's
+//!   classical modes keep their coordinates' few entries as a sparse list instead).
+//! * *Set-up.* What does not depend on the phase's start state is found once per joint
+//!   mode of a run: the row functionals ℓ·W_j (a phase's row coefficient is then one
+//!   product c_j(ℓ·W_j)), and for each dissipation pair whether it takes the product form
+//!   and its ½Γ/s (R = (c_ic_j)(½Γ/s)). The quadratic form is packed straight from R.
 //! * *Dissipation.* With E_i = x_i + i y_i, Re(R E_iE_j + R' E_iĒ_j) = (R + R')_re x_ix_j +
 //!   (R' − R)_re y_iy_j + (R' − R)_im x_iy_j − (R + R')_im y_ix_j, so the product form of D
 //!   is the real quadratic form wᵀQw, summed over Q's upper triangle (off-diagonal entries
 //!   doubled): (2T)(2T + 1)/2 products. A self-pair E_iĒ_i = |E_i|² (exponent 2 Re λ_i) that
-//!   the product-form test admits joins Q's diagonal; the rest stays in φ form.
+//!   the product-form test admits joins Q's diagonal; the rest stays in φ form (a real
+//!   exponent with E_iE_j real, a self-pair's |E_i|² or two real terms, by its real
+//!   form). Classical modes couple few pairs: those are a list of the four real
+//!   coefficients of (x_ix_j, y_iy_j, x_iy_j, y_ix_j).
 //! * *E by recurrence* E(τ + Δt) = E(τ)e^{λΔt}, re-anchored every 32 steps.
 //! * *Decayed terms.* |E_j| = e^{Re λ_j τ} only decreases in a stable phase (no Re λ > 0).
 //!   Term j is left out of the sums from τ_j = ln(c_j)/Re λ_j on, c_j = min_r
@@ -133,15 +148,26 @@
 //!   below 10⁻²⁰ S_r. The terms are ordered by τ_j, and a phase sums only the leading
 //!   ones: after the friction jumps the high modes (β ω² damping) drop out within tens of
 //!   milliseconds, and in the paper's final stuck phase 3 of 20 terms remain after 6 s.
-//!   Slow terms (|λ| < 100/s) are never left out.
+//!   Slow terms (|λ| < 100/s) are never left out. The pairs of D in φ form go with their
+//!   terms (their weight |a/s| counts in the terms' c_j): once one of a pair's terms is
+//!   left out, φ(s, τ) is its limit −1/s; the pairs, like the quadratic form's, are ordered
+//!   by their later term, so that the active ones are a prefix.
 //!
-//! Measured on the paper's run (10 elements, 5001 samples, 13 phases; `benches/`, a loaded
-//! 2-core machine): the samples had cost 8 µs each (the state in the paper's coordinates,
-//! O(nT), then the driver's accelerations, energies and the dissipation's double sum); the
-//! map costs 0.5 µs on average (dense while slipping, sparse and pruned when stuck). The
-//! run is then 5 ms, of which the samples are half, the event search a fifth and the phase
-//! set-ups a sixth; a cold run adds the decompositions (about 7 ms: the complex Schur form
-//! of the 41 × 41 slip matrix and its refinement, and the two symmetric modal analyses).
+//! Measured on the paper's run (10 elements, 5001 samples, 13 phases, 16 phase starts),
+//! in instructions (callgrind: stable on the loaded 2-core machine where wall times vary
+//! by 2×; `benches/` for those): the samples had cost 8 µs each (the state in the paper's
+//! coordinates, O(nT), then the driver's accelerations, energies and the dissipation's
+//! double sum). A run with cached decompositions is 27.4 M instructions (32.6 M before
+//! the block layout, the reported rows only, the per-mode set-up and the φ pairs pruned
+//! with their terms): 10.9 M in the sampler's 5 090 evaluations, 2.1 k each (3.0 k
+//! before; most samples have 2 to 5 active terms, so that the polynomials, the slow φ
+//! terms and the dissipation's pairs cost as much as the products), 4.6 M in the phase
+//! set-ups (5.4 M; 2.5 M of it the samplers'), about 5.5 M in the event search and the
+//! recurrence of E, 3 M in the driver's peak search and 2.5 M in the driver itself. A cold
+//! run adds 30 M for the decompositions (the complex Schur form of the 41 × 41 slip
+//! matrix and its refinement, and the two symmetric modal analyses). The frictionless
+//! undamped run keeps all 20 terms at every sample: 20.4 M instructions (30.3 M), the
+//! sampler's evaluations 2.1 k each (4.1 k). Wall times: README, "Performance".
 //!
 //! # Decompositions shared between runs
 //! The bases and the solutions of the joint modes depend only on the arm, the kept modes,
@@ -500,6 +526,7 @@ pub(crate) struct ExactPropagator {
     free_basis: Option<Arc<Basis>>,
     locked_basis: Option<Arc<Basis>>,
     solutions: Vec<(JointKey, Arc<ModeSolution>)>,
+    templates: Vec<(JointKey, Arc<Template>)>,
     arm_key: ArmKey,
     phase: Option<Phase>,
     finished: bool,
@@ -551,6 +578,7 @@ impl ExactPropagator {
             free_basis: None,
             locked_basis: None,
             solutions: Vec::new(),
+            templates: Vec::new(),
             arm_key: ArmKey::of(&sys.eq, modes),
             phase: None,
             finished: false,
@@ -790,7 +818,15 @@ impl ExactPropagator {
                 _ => {}
             }
         }
-        let dissipation = dissipation(&sol, &poly, &coef, k);
+        let template = match self.templates.iter().find(|(t, _)| *t == key) {
+            Some((_, t)) => t.clone(),
+            None => {
+                let t = Arc::new(Template::new(&sol, &basis, sys.eq.mesh().tip()));
+                self.templates.push((key, t.clone()));
+                t
+            }
+        };
+        let dissipation = dissipation_of(&sol, &template.pairs, &poly, &coef, k);
         let w = 4.0 * f64::EPSILON * self.t.abs().max(1.0) + EVENT_TOL;
         // E at τ = 0.
         self.e = vec![C64::new(1.0, 0.0); sol.terms.len()];
@@ -805,11 +841,14 @@ impl ExactPropagator {
         let sampler = Sampler::new(
             &sol,
             &basis,
+            &template.rows,
             &poly,
             &coef,
             sys.eq.mesh().tip(),
             &hub_signal,
             &dissipation,
+            locked,
+            locked || law.stiffness != 0.0,
         );
         self.phase = Some(Phase {
             clear_until: vec![f64::NEG_INFINITY; events.len()],
@@ -1020,9 +1059,18 @@ fn quadratures(phase: &Phase, tau: f64, q1: f64, d: f64, hub_integral: f64) -> (
 
 /// Σ w_i x_i² with four partial sums.
 fn weighted_squares(w: &[f64], x: &[f64]) -> f64 {
+    // Entry i into acc[i % 4], by whole chunks (vectorized) and the remainder.
     let mut acc = [0.0; 4];
-    for (i, (a, b)) in w.iter().zip(x).enumerate() {
-        acc[i % 4] += a * b * b;
+    let n = w.len().min(x.len());
+    let (cw, cx) = (w[..n].chunks_exact(4), x[..n].chunks_exact(4));
+    let (rw, rx) = (cw.remainder(), cx.remainder());
+    for (a, b) in cw.zip(cx) {
+        for l in 0..4 {
+            acc[l] += a[l] * b[l] * b[l];
+        }
+    }
+    for (l, (a, b)) in rw.iter().zip(rx).enumerate() {
+        acc[l] += a * b * b;
     }
     (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
@@ -1155,10 +1203,81 @@ fn hub_law(sys: &ArmSystem, key: JointKey) -> HubLaw {
     law
 }
 
+/// A dissipation pair of terms from its joint mode alone: (Γ_ij, Γ'_ij), the exponents
+/// s = λ_i + λ_j and s' = λ_i + λ̄_j, and ½Γ/s, ½Γ'/s' where the pair is summed in the
+/// product form ([`product_form`]; None: through φ directly).
+#[derive(Debug, Clone, Copy)]
+struct PairWeights {
+    i: usize,
+    j: usize,
+    gamma: (C64, C64),
+    exponents: (C64, C64),
+    product: (Option<C64>, Option<C64>),
+}
+
+/// What a phase's set-up takes from its joint mode alone, not from its start state:
+/// the dissipation's pairs and the sampler's row functionals ([`sampler::row_functionals`]),
+/// found once per joint mode of a run instead of at every phase start.
+#[derive(Debug)]
+struct Template {
+    pairs: Vec<PairWeights>,
+    rows: Vec<C64>,
+}
+
+impl Template {
+    fn new(sol: &ModeSolution, basis: &Basis, tip: usize) -> Self {
+        Template {
+            pairs: pair_weights(sol),
+            rows: sampler::row_functionals(sol, basis, tip),
+        }
+    }
+}
+
+/// The pairs (i, j) with Γ_ij or Γ'_ij non-zero and how each is summed.
+fn pair_weights(sol: &ModeSolution) -> Vec<PairWeights> {
+    let terms = &sol.terms;
+    let nt = terms.len();
+    let sizes: Vec<f64> = terms.iter().map(|t| t.lambda.norm()).collect();
+    let mut pairs = Vec::new();
+    for (i, ti) in terms.iter().enumerate() {
+        for (j, tj) in terms.iter().enumerate() {
+            let (g, gc) = sol.gamma[i * nt + j];
+            let zero = |z: C64| z.re == 0.0 && z.im == 0.0;
+            if zero(g) && zero(gc) {
+                continue;
+            }
+            let s1 = ti.lambda + tj.lambda;
+            let s2 = ti.lambda + tj.lambda.conj();
+            let scale = sizes[i].max(sizes[j]);
+            pairs.push(PairWeights {
+                i,
+                j,
+                gamma: (g, gc),
+                exponents: (s1, s2),
+                product: (
+                    product_form(s1, scale).then(|| g * 0.5 / s1),
+                    (i != j && product_form(s2, scale)).then(|| gc * 0.5 / s2),
+                ),
+            });
+        }
+    }
+    pairs
+}
+
+#[cfg(test)]
 fn dissipation(sol: &ModeSolution, poly: &[[f64; 3]], coef: &[C64], k: usize) -> Dissipation {
+    dissipation_of(sol, &pair_weights(sol), poly, coef, k)
+}
+
+fn dissipation_of(
+    sol: &ModeSolution,
+    pairs: &[PairWeights],
+    poly: &[[f64; 3]],
+    coef: &[C64],
+    k: usize,
+) -> Dissipation {
     let terms = &sol.terms;
     let cm = &sol.damping;
-    let nt = terms.len();
     // C̃ p_v (the pair weights Γ, Γ' of the terms are the solution's).
     let pv: Vec<f64> = (0..k).map(|i| poly[k + i][0]).collect();
     let cpv: Vec<f64> = (0..k)
@@ -1178,39 +1297,31 @@ fn dissipation(sol: &ModeSolution, poly: &[[f64; 3]], coef: &[C64], k: usize) ->
             acc * c * 2.0
         })
         .collect();
-    let mut products = Vec::new();
+    let mut products = Vec::with_capacity(pairs.len());
     let mut direct = Vec::new();
     let mut constant = 0.0;
-    let sizes: Vec<f64> = terms.iter().map(|t| t.lambda.norm()).collect();
-    for (i, ti) in terms.iter().enumerate() {
-        for (j, tj) in terms.iter().enumerate() {
-            let (g, gc) = sol.gamma[i * nt + j];
-            let zero = |z: C64| z.re == 0.0 && z.im == 0.0;
-            if zero(g) && zero(gc) {
-                continue;
+    let zero = C64::new(0.0, 0.0);
+    for p in pairs {
+        let (i, j) = (p.i, p.j);
+        let (ci, cj) = (coef[i], coef[j]);
+        // R = a/s with a = ½c_i c_j Γ: (c_i c_j)(½Γ/s).
+        let (cc, ccb) = (ci * cj, ci * cj.conj());
+        let r1 = match p.product.0 {
+            Some(h) => cc * h,
+            None => {
+                direct.push((i, j, cc * p.gamma.0 * 0.5, p.exponents.0, false));
+                zero
             }
-            let (ci, cj) = (coef[i], coef[j]);
-            let s1 = ti.lambda + tj.lambda;
-            let s2 = ti.lambda + tj.lambda.conj();
-            let scale = sizes[i].max(sizes[j]);
-            let a1 = ci * cj * g * 0.5;
-            let a2 = ci * cj.conj() * gc * 0.5;
-            let (r1, r2);
-            if product_form(s1, scale) {
-                r1 = a1 / s1;
-            } else {
-                r1 = C64::new(0.0, 0.0);
-                direct.push((i, j, a1, s1, false));
+        };
+        let r2 = match p.product.1 {
+            Some(h) => ccb * h,
+            None => {
+                direct.push((i, j, ccb * p.gamma.1 * 0.5, p.exponents.1, true));
+                zero
             }
-            if i != j && product_form(s2, scale) {
-                r2 = a2 / s2;
-            } else {
-                r2 = C64::new(0.0, 0.0);
-                direct.push((i, j, a2, s2, true));
-            }
-            constant += (r1 + r2).re;
-            products.push((i, j, r1, r2));
-        }
+        };
+        constant += (r1 + r2).re;
+        products.push((i, j, r1, r2));
     }
     let t = terms.len();
     let dense = (products.len() * 4 > t * t).then(|| {

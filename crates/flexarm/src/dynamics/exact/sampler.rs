@@ -23,45 +23,68 @@ const FUNCTIONALS: usize = 11;
 /// fraction of the row's size at the phase start (|E_j| = e^{Re λ_j τ} only decreases).
 const NEGLIGIBLE: f64 = 1e-20;
 
-/// Rows per register block of [`add_columns`] (four SSE2 vectors of partial sums).
-const BLOCK: usize = 8;
+/// Rows per register block of the coordinates' dense map (four SSE2 vectors of partial
+/// sums, [`add_blocks`]).
+const BLOCK: usize = 16;
 
-/// Rows of the functionals' block in [`Map::Sparse`] (FUNCTIONALS padded to whole blocks).
-const FUNCTIONAL_STRIDE: usize = FUNCTIONALS.div_ceil(BLOCK) * BLOCK;
+/// Rows per register block of the functionals (two SSE2 vectors: a phase keeps 7 to 10 of
+/// the 11, so that blocks of 8 would waste a third of the products).
+const FUNCTIONAL_BLOCK: usize = 8;
 
-/// The map from w to the rows.
+/// The map from w to the rows: the 2k modal coordinates, then the functionals the phase
+/// reports (`Sampler::slot`), each part stored by blocks of rows (`blocks[b·cols + a]`:
+/// rows b·B … b·B + B − 1 of column a, zero padded), so that a block's partial sums stay
+/// in registers over all the columns and every entry is read once, in order.
 #[derive(Debug, Clone)]
-enum Map {
-    /// Every row, column-major (one column per entry of w), each column padded with zeros
-    /// to `stride` rows, a multiple of [`BLOCK`].
-    Dense { stride: usize, cols: Vec<f64> },
-    /// Classical modes: each term touches only its own modal coordinates (sparse entries,
-    /// rows below 2k) and the functionals (a dense column-major block of
-    /// [`FUNCTIONAL_STRIDE`] rows, written at row 2k).
+struct Map {
+    /// Columns (2 per term, in position order).
+    cols: usize,
+    coordinates: Coordinates,
+    functionals: Vec<[f64; FUNCTIONAL_BLOCK]>,
+}
+
+#[derive(Debug, Clone)]
+enum Coordinates {
+    Dense(Vec<[f64; BLOCK]>),
+    /// Classical modes: each term touches only its own modal coordinates, (column, row,
+    /// entry) by column; `active[m]`: how many belong to the first m terms.
     Sparse {
-        starts: Vec<usize>,
-        entries: Vec<(u32, f64)>,
-        functionals: Vec<f64>,
+        entries: Vec<(u32, u32, f64)>,
+        active: Vec<usize>,
     },
 }
 
-/// out[r] += Σ_a w_a cols[a·stride + r] for r < stride (a multiple of [`BLOCK`]), the
-/// columns taken in order for every row (each row's sum is the one a column-by-column
-/// update gives, to the bit), by blocks of rows whose partial sums stay in registers over
-/// all the columns instead of a load and a store of every row per column.
-fn add_columns(out: &mut [f64], cols: &[f64], stride: usize, w: &[f64]) {
-    debug_assert!(stride % BLOCK == 0 && out.len() >= stride && cols.len() >= w.len() * stride);
-    for (b, block) in out[..stride].chunks_exact_mut(BLOCK).enumerate() {
-        let mut acc = [0.0; BLOCK];
-        acc.copy_from_slice(block);
-        for (col, &wa) in cols.chunks_exact(stride).zip(w) {
-            let c = &col[b * BLOCK..(b + 1) * BLOCK];
-            for l in 0..BLOCK {
+/// out[B·b + l] += Σ_a w_a blocks[b·cols + a][l] over the blocks of `out` (the columns
+/// taken in order for every row: each row's sum is the one a column-by-column update
+/// gives, to the bit).
+fn add_blocks<const B: usize>(out: &mut [f64], blocks: &[[f64; B]], cols: usize, w: &[f64]) {
+    for (o, block) in out.chunks_exact_mut(B).zip(blocks.chunks_exact(cols)) {
+        let mut acc = [0.0; B];
+        acc.copy_from_slice(o);
+        for (c, &wa) in block.iter().zip(w) {
+            for l in 0..B {
                 acc[l] += wa * c[l];
             }
         }
-        block.copy_from_slice(&acc);
+        o.copy_from_slice(&acc);
     }
+}
+
+/// The columns (Re s_j, −Im s_j) of rows `rows` of s (row-major, `nt` terms) in position
+/// order (`order`), by blocks of B rows.
+fn blocks<const B: usize>(s: &[C64], nt: usize, rows: &[usize], order: &[usize]) -> Vec<[f64; B]> {
+    let cols = 2 * order.len();
+    let nb = rows.len().div_ceil(B);
+    let mut out = vec![[0.0; B]; nb * cols];
+    for (r, &row) in rows.iter().enumerate() {
+        let (b, l) = (r / B, r % B);
+        let line = &s[row * nt..(row + 1) * nt];
+        for (p, &j) in order.iter().enumerate() {
+            out[b * cols + 2 * p][l] = line[j].re;
+            out[b * cols + 2 * p + 1][l] = -line[j].im;
+        }
+    }
+    out
 }
 
 /// The quadratic part of the dissipation: wᵀQw with Q packed as its upper triangle by
@@ -69,8 +92,11 @@ fn add_columns(out: &mut [f64], cols: &[f64], stride: usize, w: &[f64]) {
 #[derive(Debug, Clone)]
 enum Quadratic {
     Dense(Vec<f64>),
-    /// (positions i, j, R1, R2) and the folded self-pairs (position, coefficient of |E|²).
-    Pairs(Vec<(usize, usize, C64, C64)>, Vec<(usize, f64)>),
+    /// The coupled pairs of terms and the folded self-pairs, as the coefficients of
+    /// (x_ix_j, y_iy_j, x_iy_j, y_ix_j) by positions (i, j), ordered by the later one:
+    /// Re(R1 E_iE_j + R2 E_iĒ_j) = (R1 + R2)_re x_ix_j + (R2 − R1)_re y_iy_j + (R2 − R1)_im
+    /// x_iy_j − (R1 + R2)_im y_ix_j; c|E_i|² = c x_i² + c y_i².
+    Pairs(Vec<(usize, usize, [f64; 4])>),
 }
 
 /// Values at one sample time.
@@ -102,18 +128,35 @@ pub(super) struct Sampler {
     drop_at: Vec<f64>,
     active: usize,
     w: Vec<f64>,
+    /// The rows: the 2k coordinates (padded to `fbase`), then the reported functionals.
     out: Vec<f64>,
+    /// Start of the functionals in `out`.
+    fbase: usize,
+    /// Each functional's place among them, or its constant value when not computed (0
+    /// for a row that vanishes; NaN for one the phase does not report: a locked hub's
+    /// angle, rate and acceleration, a free hub's holding torque, the hub signal's
+    /// integral when the quadratures do not use it).
+    slot: [Result<usize, f64>; FUNCTIONALS],
     /// Polynomial part of each row (the derivative rows' already differentiated).
     /// (by coefficient: `poly[d][r]` multiplies τ^d in row r, so that a sample evaluates
     /// all rows with vector operations).
     poly: [Vec<f64>; 3],
+    /// How many of the polynomial's coefficients are not all zero (0 in a stuck phase's
+    /// free vibration: the rows start from zero).
+    poly_terms: usize,
     map: Map,
     /// Slow terms (|λ| below [`SLOW_EXPONENT`]): their φ(λ, τ) parts of RATE,
     /// HUB_INTEGRAL and CROSS, evaluated directly (term, coefficients).
     slow: Vec<(usize, [C64; 3])>,
     quadratic: Quadratic,
-    /// Dissipation pairs through φ directly (term indices), as [`Dissipation::direct`].
-    direct: Vec<(usize, usize, C64, C64, bool)>,
+    /// Dissipation pairs through φ directly, as [`Dissipation::direct`], ordered by the
+    /// later position of their two terms ([`Direct`]).
+    direct: Vec<Direct>,
+    /// `direct_rest[m]`: Σ Re(−a/s) over the direct pairs from the m-th on, what they
+    /// add once one of their terms has decayed (φ(s, τ) → −1/s).
+    direct_rest: Vec<f64>,
+    /// Per active count: how many direct pairs have both terms active.
+    direct_active: Vec<usize>,
     /// D's τ coefficient and constant (the constants of the fast φ forms included).
     linear: f64,
     constant: f64,
@@ -127,6 +170,19 @@ pub(super) struct Sampler {
     tip_terms: Vec<(f64, C64)>,
 }
 
+/// A dissipation pair evaluated through φ(s, τ) directly: Re(a φ(s, τ)) with e^{sτ} =
+/// E_i E_j, or E_i Ē_j when `conjugate` (term indices); with a real exponent and E_iĒ_j
+/// real (a self-pair's |E_i|², or two real terms) it takes the real form (`real`).
+#[derive(Debug, Clone, Copy)]
+struct Direct {
+    i: usize,
+    j: usize,
+    a: C64,
+    s: C64,
+    conjugate: bool,
+    real: bool,
+}
+
 fn lambda_size(sol: &ModeSolution, j: usize) -> f64 {
     sol.terms[j].lambda.norm()
 }
@@ -135,18 +191,58 @@ fn is_slow(lambda: C64) -> bool {
     lambda.norm() < SLOW_EXPONENT
 }
 
+/// The row functionals applied to each term's W (no coefficient): `rows[r·T + j]`
+/// = ℓ_r·W_j for the 2k coordinates and the functionals without a φ part (RATE,
+/// HUB_INTEGRAL and CROSS rows zero), so that a phase's row coefficients are
+/// s_rj = c_j ℓ_r·W_j, one product each. Fixed by the joint mode.
+pub(super) fn row_functionals(sol: &ModeSolution, basis: &Basis, tip: usize) -> Vec<C64> {
+    let k = sol.k;
+    let nt = sol.terms.len();
+    let f = 2 * k;
+    let b_row = |r: usize| &basis.to_q[r * k..(r + 1) * k];
+    let (a, btip) = (b_row(0), b_row(tip));
+    let mut g = vec![C64::new(0.0, 0.0); (f + FUNCTIONALS) * nt];
+    for (j, t) in sol.terms.iter().enumerate() {
+        let lambda = t.lambda;
+        for &(i, wi) in &t.w {
+            g[i * nt + j] += wi;
+            let m = i % k;
+            let row = if i < k {
+                [Q1, TIP]
+            } else {
+                [Q1_RATE, TIP_RATE]
+            };
+            g[(f + row[0]) * nt + j] += wi * a[m];
+            g[(f + row[1]) * nt + j] += wi * btip[m];
+            if i >= k {
+                let acc = wi * lambda;
+                g[(f + ACC_Q1) * nt + j] += acc * a[m];
+                g[(f + ACC_TIP) * nt + j] += acc * btip[m];
+                g[(f + HOLD) * nt + j] += acc * basis.hold[m];
+                g[(f + MOMENTUM) * nt + j] += wi * basis.momentum[m];
+            }
+        }
+    }
+    g
+}
+
 impl Sampler {
-    /// The sampler of the phase with polynomial `poly` and coefficients `coef` of `sol`;
-    /// `tip` the tip's index in the paper's coordinates.
+    /// The sampler of the phase with polynomial `poly` and coefficients `coef` of `sol`
+    /// (`functionals` its joint mode's [`row_functionals`]);
+    /// `tip` the tip's index in the paper's coordinates; `locked` for a stuck or held
+    /// joint; `hub_integral` whether the quadratures use ∫ of the hub signal.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         sol: &ModeSolution,
         basis: &Basis,
+        functionals: &[C64],
         poly: &[[f64; 3]],
         coef: &[C64],
         tip: usize,
         hub_signal: &Signal,
         dissipation: &Dissipation,
+        locked: bool,
+        hub_integral: bool,
     ) -> Self {
         let k = sol.k;
         let nt = sol.terms.len();
@@ -156,30 +252,15 @@ impl Sampler {
         let (a, btip) = (b_row(0), b_row(tip));
         let cyclic = sol.integrates_rate();
         // Complex row coefficients s[r][j]: the row's part Re(s E_j).
-        let mut s = vec![C64::new(0.0, 0.0); rows * nt];
+        debug_assert_eq!(functionals.len(), rows * nt);
+        let mut s: Vec<C64> = functionals
+            .chunks_exact(nt)
+            .flat_map(|row| row.iter().zip(coef).map(|(g, c)| c * g))
+            .collect();
         let mut slow = Vec::new();
         let mut offset = [0.0; FUNCTIONALS];
         for (j, (t, c)) in sol.terms.iter().zip(coef).enumerate() {
             let lambda = t.lambda;
-            for &(i, wi) in &t.w {
-                let cw = c * wi;
-                s[i * nt + j] += cw;
-                let m = i % k;
-                let row = if i < k {
-                    [Q1, TIP]
-                } else {
-                    [Q1_RATE, TIP_RATE]
-                };
-                s[(f + row[0]) * nt + j] += cw * a[m];
-                s[(f + row[1]) * nt + j] += cw * btip[m];
-                if i >= k {
-                    let acc = cw * lambda;
-                    s[(f + ACC_Q1) * nt + j] += acc * a[m];
-                    s[(f + ACC_TIP) * nt + j] += acc * btip[m];
-                    s[(f + HOLD) * nt + j] += acc * basis.hold[m];
-                    s[(f + MOMENTUM) * nt + j] += cw * basis.momentum[m];
-                }
-            }
             // The φ(λ, τ) = (E − 1)/λ rows: by the exponential for fast terms, directly
             // (expm1) for slow ones, whose (E − 1) would cancel.
             let phi_rows = [
@@ -253,8 +334,15 @@ impl Sampler {
         // Pruning: when each term stops mattering (decaying terms only, and only if no
         // term grows: the bounds take |E| ≤ 1).
         let stable = sol.terms.iter().all(|t| t.lambda.re <= 0.0);
+        let reported = |r: usize| match r {
+            ACC_Q1 | Q1 | Q1_RATE => !locked,
+            HOLD => locked,
+            HUB_INTEGRAL => hub_integral,
+            _ => true,
+        };
+        let used: Vec<usize> = (0..rows).filter(|&r| r < f || reported(r - f)).collect();
         let mut scale = vec![0.0; rows];
-        for r in 0..rows {
+        for &r in &used {
             scale[r] =
                 rpoly[r][0].abs() + s[r * nt..(r + 1) * nt].iter().map(|&x| l1(x)).sum::<f64>();
         }
@@ -282,6 +370,18 @@ impl Sampler {
         for &(i, c) in &folded {
             weigh(i, i, c.abs());
         }
+        // A direct pair is left out with its terms (what it then adds, |a/s||E_iE_j|, is
+        // bounded by its weight |a/s| at the terms' |E|): its weight keeps them longer.
+        for &(i, j, a, sx, _) in &direct {
+            let m = l1(a) / sx.norm();
+            if m.is_finite() {
+                quad_weight[i] += m;
+                quad_weight[j] += m;
+            } else {
+                quad_weight[i] = f64::INFINITY;
+                quad_weight[j] = f64::INFINITY;
+            }
+        }
         let slow_term = |j: usize| slow.iter().any(|&(t, _)| t == j);
         let drop_time: Vec<f64> = (0..nt)
             .map(|j| {
@@ -291,7 +391,7 @@ impl Sampler {
                 }
                 // The largest |E| at which the term still matters.
                 let mut cut = f64::INFINITY;
-                for r in 0..rows {
+                for &r in &used {
                     let m = l1(s[r * nt + j]);
                     if m > 0.0 {
                         cut = cut.min(NEGLIGIBLE * scale[r] / m);
@@ -299,6 +399,9 @@ impl Sampler {
                 }
                 if quad_weight[j] > 0.0 {
                     cut = cut.min(NEGLIGIBLE * quad_scale / quad_weight[j]);
+                }
+                if cut <= 0.0 {
+                    return f64::INFINITY;
                 }
                 if cut >= 1.0 { 0.0 } else { cut.ln() / re }
             })
@@ -311,102 +414,170 @@ impl Sampler {
             position[j] = pos;
         }
 
-        // Columns of w: x_p = Re E, y_p = Im E; Re(s E) = s.re x − s.im y.
-        let mut dense = vec![0.0; rows * 2 * nt];
-        let mut nnz = 0;
-        for (p, &j) in order.iter().enumerate() {
-            for r in 0..rows {
-                let x = s[r * nt + j];
-                dense[2 * p * rows + r] = x.re;
-                dense[(2 * p + 1) * rows + r] = -x.im;
-                nnz += usize::from(x.re != 0.0) + usize::from(x.im != 0.0);
-            }
+        // Direct pairs by the later position of their terms: those with both terms active
+        // are a prefix.
+        let mut direct: Vec<Direct> = direct
+            .iter()
+            .map(|&(i, j, a, sx, conjugate)| Direct {
+                i,
+                j,
+                a,
+                s: sx,
+                conjugate,
+                real: sx.im == 0.0
+                    && sx.re != 0.0
+                    && ((conjugate && i == j)
+                        || (sol.terms[i].lambda.im == 0.0 && sol.terms[j].lambda.im == 0.0)),
+            })
+            .collect();
+        direct.sort_by_key(|d| position[d.i].max(position[d.j]));
+        let mut direct_rest = vec![0.0; direct.len() + 1];
+        for (m, d) in direct.iter().enumerate().rev() {
+            // (An exponent s = 0 has a term that never decays: its pair is always active.)
+            let rest = if d.s.norm_sqr() > 0.0 {
+                (-d.a / d.s).re
+            } else {
+                0.0
+            };
+            direct_rest[m] = direct_rest[m + 1] + rest;
         }
-        let map = if 4 * nnz > rows * 2 * nt {
-            let stride = rows.div_ceil(BLOCK) * BLOCK;
-            let mut cols = vec![0.0; stride * 2 * nt];
-            for (padded, col) in cols.chunks_exact_mut(stride).zip(dense.chunks_exact(rows)) {
-                padded[..rows].copy_from_slice(col);
-            }
-            Map::Dense { stride, cols }
+        let direct_active: Vec<usize> = (0..=nt)
+            .map(|active| direct.partition_point(|d| position[d.i].max(position[d.j]) < active))
+            .collect();
+
+        // Columns of w: x_p = Re E, y_p = Im E; Re(s E) = s.re x − s.im y.
+        let cols = 2 * nt;
+        let zero_row = |r: usize| {
+            s[r * nt..(r + 1) * nt]
+                .iter()
+                .all(|x| x.re == 0.0 && x.im == 0.0)
+                && rpoly[r].iter().all(|&x| x == 0.0)
+                && (r != f + HUB_INTEGRAL || hub_cubic.iter().all(|&x| x == 0.0))
+        };
+        let mut slot = [Ok(0); FUNCTIONALS];
+        let mut kept = Vec::new();
+        for (r, slot) in slot.iter_mut().enumerate() {
+            *slot = if !reported(r) {
+                Err(f64::NAN)
+            } else if zero_row(f + r) {
+                Err(0.0)
+            } else {
+                kept.push(f + r);
+                Ok(kept.len() - 1)
+            };
+        }
+        let nnz: usize = (0..f)
+            .flat_map(|r| &s[r * nt..(r + 1) * nt])
+            .map(|x| usize::from(x.re != 0.0) + usize::from(x.im != 0.0))
+            .sum();
+        let coordinates = if 4 * nnz > f * cols {
+            Coordinates::Dense(blocks::<BLOCK>(&s, nt, &(0..f).collect::<Vec<_>>(), &order))
         } else {
-            let mut starts = Vec::with_capacity(2 * nt + 1);
-            starts.push(0);
             let mut entries = Vec::with_capacity(nnz);
-            let mut functionals = vec![0.0; FUNCTIONAL_STRIDE * 2 * nt];
-            for (col, fcol) in dense
-                .chunks_exact(rows)
-                .zip(functionals.chunks_exact_mut(FUNCTIONAL_STRIDE))
-            {
-                for (r, &v) in col[..f].iter().enumerate() {
-                    if v != 0.0 {
-                        entries.push((r as u32, v));
+            let mut counts = Vec::with_capacity(nt + 1);
+            counts.push(0);
+            for (p, &j) in order.iter().enumerate() {
+                for (part, col) in [(0, 2 * p), (1, 2 * p + 1)] {
+                    for r in 0..f {
+                        let x = s[r * nt + j];
+                        let v = if part == 0 { x.re } else { -x.im };
+                        if v != 0.0 {
+                            entries.push((col as u32, r as u32, v));
+                        }
                     }
                 }
-                fcol[..FUNCTIONALS].copy_from_slice(&col[f..]);
-                starts.push(entries.len());
+                counts.push(entries.len());
             }
-            Map::Sparse {
-                starts,
+            Coordinates::Sparse {
                 entries,
-                functionals,
+                active: counts,
             }
         };
+        let fbase = match coordinates {
+            Coordinates::Dense(_) => f.div_ceil(BLOCK) * BLOCK,
+            Coordinates::Sparse { .. } => f,
+        };
+        let map = Map {
+            cols,
+            coordinates,
+            functionals: blocks::<FUNCTIONAL_BLOCK>(&s, nt, &kept, &order),
+        };
+        let out_rows = fbase + kept.len().div_ceil(FUNCTIONAL_BLOCK) * FUNCTIONAL_BLOCK;
+        // The polynomial of every computed row, in the layout of `out`.
+        let mut layout = vec![[0.0; 3]; out_rows];
+        layout[..f].copy_from_slice(&rpoly[..f]);
+        for (place, &r) in layout[fbase..].iter_mut().zip(&kept) {
+            *place = rpoly[r];
+        }
 
         let quadratic = match &dissipation.dense {
             Some((r1, r2)) => {
-                // Re(R1 E_i E_j + R2 E_i Ē_j) in x, y; Q[a][b] over the entries of w.
+                // Re(R1 E_i E_j + R2 E_i Ē_j) in x, y: Q[a][b] over the entries of w, summed
+                // straight into the packed upper triangle (Q'_ab = Q_ab + Q_ba off it).
                 let m = 2 * nt;
-                let mut q = vec![0.0; m * m];
+                let at = |a: usize, b: usize| {
+                    let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+                    hi * (hi + 1) / 2 + lo
+                };
+                let mut packed = vec![0.0; m * (m + 1) / 2];
                 for i in 0..nt {
                     let (xi, yi) = (2 * position[i], 2 * position[i] + 1);
                     for j in 0..nt {
                         let (a, b) = (r1[i * nt + j], r2[i * nt + j]);
                         let (xj, yj) = (2 * position[j], 2 * position[j] + 1);
-                        q[xi * m + xj] += a.re + b.re;
-                        q[yi * m + yj] += b.re - a.re;
-                        q[xi * m + yj] += b.im - a.im;
-                        q[yi * m + xj] += -a.im - b.im;
+                        packed[at(xi, xj)] += a.re + b.re;
+                        packed[at(yi, yj)] += b.re - a.re;
+                        packed[at(xi, yj)] += b.im - a.im;
+                        packed[at(yi, xj)] += -a.im - b.im;
                     }
                 }
                 for &(i, c) in &folded {
                     let (xi, yi) = (2 * position[i], 2 * position[i] + 1);
-                    q[xi * m + xi] += c;
-                    q[yi * m + yi] += c;
-                }
-                let mut packed = Vec::with_capacity(m * (m + 1) / 2);
-                for b in 0..m {
-                    for a in 0..=b {
-                        packed.push(if a == b {
-                            q[a * m + a]
-                        } else {
-                            q[a * m + b] + q[b * m + a]
-                        });
-                    }
+                    packed[at(xi, xi)] += c;
+                    packed[at(yi, yi)] += c;
                 }
                 Quadratic::Dense(packed)
             }
-            None => Quadratic::Pairs(
-                dissipation
+            None => {
+                // By the later position of the two terms: the active ones are a prefix.
+                let mut pairs: Vec<(usize, usize, [f64; 4])> = dissipation
                     .products
                     .iter()
-                    .map(|&(i, j, r1, r2)| (position[i], position[j], r1, r2))
-                    .collect(),
-                folded.iter().map(|&(i, c)| (position[i], c)).collect(),
-            ),
+                    .map(|&(i, j, r1, r2)| {
+                        let (sum, diff) = (r1 + r2, r2 - r1);
+                        let q = [sum.re, diff.re, diff.im, -sum.im];
+                        (position[i], position[j], q)
+                    })
+                    .chain(
+                        folded
+                            .iter()
+                            .map(|&(i, c)| (position[i], position[i], [c, c, 0.0, 0.0])),
+                    )
+                    .collect();
+                pairs.sort_by_key(|p| p.0.max(p.1));
+                Quadratic::Pairs(pairs)
+            }
         };
         Sampler {
             k,
             drop_at,
             active: nt,
             w: vec![0.0; 2 * nt],
-            out: vec![0.0; (rows.div_ceil(BLOCK) * BLOCK).max(f + FUNCTIONAL_STRIDE)],
+            out: vec![0.0; out_rows],
+            fbase,
+            slot,
             order,
-            poly: [0, 1, 2].map(|d| rpoly.iter().map(|p| p[d]).collect()),
+            poly_terms: (0..3)
+                .rev()
+                .find(|&d| layout.iter().any(|p| p[d] != 0.0))
+                .map_or(0, |d| d + 1),
+            poly: [0, 1, 2].map(|d| layout.iter().map(|p| p[d]).collect()),
             map,
             slow,
             quadratic,
             direct,
+            direct_rest,
+            direct_active,
             linear: dissipation.linear,
             constant,
             hub0: a[0],
@@ -434,37 +605,50 @@ impl Sampler {
     pub fn eval(&mut self, tau: f64, e: &[C64], lambda: &[C64]) -> Sampled<'_> {
         // The terms that still matter at τ (`drop_at` decreases along the positions; any τ
         // of the phase may be asked, not only increasing ones).
-        self.active = self.drop_at.partition_point(|&d| d > tau);
+        self.active = if self.drop_at.last().is_none_or(|&d| d > tau) {
+            self.drop_at.len()
+        } else {
+            self.drop_at.partition_point(|&d| d > tau)
+        };
         let width = 2 * self.active;
-        for (p, &j) in self.order[..self.active].iter().enumerate() {
-            self.w[2 * p] = e[j].re;
-            self.w[2 * p + 1] = e[j].im;
+        for (w, &j) in self.w.chunks_exact_mut(2).zip(&self.order[..self.active]) {
+            w[0] = e[j].re;
+            w[1] = e[j].im;
         }
         let k = self.k;
         let f = 2 * k;
         let [p0, p1, p2] = &self.poly;
-        for (((o, a), b), c) in self.out.iter_mut().zip(p0).zip(p1).zip(p2) {
-            *o = a + tau * (b + tau * c);
-        }
-        let [c0, c1, c2, c3] = self.hub_cubic;
-        self.out[f + HUB_INTEGRAL] = c0 + tau * (c1 + tau * (c2 + tau * c3));
-        let w = &self.w[..width];
-        match &self.map {
-            Map::Dense { stride, cols } => add_columns(&mut self.out, cols, *stride, w),
-            Map::Sparse {
-                starts,
-                entries,
-                functionals,
-            } => {
-                let out = &mut self.out[..];
-                for (span, &wa) in starts.windows(2).zip(w) {
-                    for &(r, c) in &entries[span[0]..span[1]] {
-                        out[r as usize] += wa * c;
-                    }
+        // (The same values as a + τ(b + τc) for the zero coefficients left out.)
+        match self.poly_terms {
+            0 => self.out.fill(0.0),
+            1 => self.out[..p0.len()].copy_from_slice(p0),
+            2 => {
+                for ((o, a), b) in self.out.iter_mut().zip(p0).zip(p1) {
+                    *o = a + tau * b;
                 }
-                add_columns(&mut out[f..], functionals, FUNCTIONAL_STRIDE, w);
+            }
+            _ => {
+                for (((o, a), b), c) in self.out.iter_mut().zip(p0).zip(p1).zip(p2) {
+                    *o = a + tau * (b + tau * c);
+                }
             }
         }
+        if let Ok(i) = self.slot[HUB_INTEGRAL] {
+            let [c0, c1, c2, c3] = self.hub_cubic;
+            self.out[self.fbase + i] = c0 + tau * (c1 + tau * (c2 + tau * c3));
+        }
+        let w = &self.w[..width];
+        let map = &self.map;
+        let (z, functionals) = self.out.split_at_mut(self.fbase);
+        match &map.coordinates {
+            Coordinates::Dense(blocks) => add_blocks(z, blocks, map.cols, w),
+            Coordinates::Sparse { entries, active } => {
+                for &(c, r, v) in &entries[..active[self.active]] {
+                    z[r as usize] += w[c as usize] * v;
+                }
+            }
+        }
+        add_blocks(functionals, &map.functionals, map.cols, w);
         let mut slow = [0.0; 3];
         for &(j, coefs) in &self.slow {
             let p = phi_given(lambda[j], tau, e[j]);
@@ -472,58 +656,86 @@ impl Sampler {
                 *acc += (c * p).re;
             }
         }
-        let rate = self.out[f + RATE] + slow[0];
-        let mut d = self.linear * tau - self.constant + self.out[f + CROSS] + slow[2];
+        let row = |r: usize| match self.slot[r] {
+            Ok(i) => self.out[self.fbase + i],
+            Err(v) => v,
+        };
+        let rate = row(RATE) + slow[0];
+        let mut d = self.linear * tau - self.constant + row(CROSS) + slow[2];
         match &self.quadratic {
             Quadratic::Dense(packed) => {
-                // Σ_b w_b Σ_{a ≤ b} Q'_ab w_a, the columns of the active block.
+                // Σ_b w_b Σ_{a ≤ b} Q'_ab w_a, the columns of the active block (each column's
+                // sum in two lanes, by pairs of entries, its odd last entry apart).
                 let mut start = 0;
-                let mut acc = [0.0; 4];
+                let mut acc = [0.0; 2];
                 for (b, &wb) in w.iter().enumerate() {
-                    let col = &packed[start..start + b + 1];
+                    let col = &packed[start..=start + b];
                     start += b + 1;
-                    acc[b % 4] += wb * dot(col, &w[..=b]);
+                    let (cq, cw) = (col.chunks_exact(2), w[..=b].chunks_exact(2));
+                    let last = cq.remainder().first().map_or(0.0, |q| q * wb);
+                    let mut lanes = [0.0; 2];
+                    for (q, x) in cq.zip(cw) {
+                        lanes[0] += q[0] * x[0];
+                        lanes[1] += q[1] * x[1];
+                    }
+                    acc[b % 2] += wb * ((lanes[0] + lanes[1]) + last);
                 }
-                d += (acc[0] + acc[1]) + (acc[2] + acc[3]);
+                d += acc[0] + acc[1];
             }
-            Quadratic::Pairs(pairs, folded) => {
+            Quadratic::Pairs(pairs) => {
                 let active = self.active;
-                for &(pi, pj, r1, r2) in pairs {
-                    if pi < active && pj < active {
-                        let (ei, ej) = (e[self.order[pi]], e[self.order[pj]]);
-                        d += (r1 * ei * ej + r2 * ei * ej.conj()).re;
-                    }
-                }
-                for &(p, c) in folded {
-                    if p < active {
-                        d += c * (w[2 * p] * w[2 * p] + w[2 * p + 1] * w[2 * p + 1]);
-                    }
+                let n = pairs.partition_point(|p| p.0.max(p.1) < active);
+                for &(pi, pj, [a, b, c, dd]) in &pairs[..n] {
+                    let (xi, yi, xj, yj) = (w[2 * pi], w[2 * pi + 1], w[2 * pj], w[2 * pj + 1]);
+                    d += (a * xi * xj + b * yi * yj) + (c * xi * yj + dd * yi * xj);
                 }
             }
         }
-        for &(i, j, a, s, conjugate) in &self.direct {
-            let est = if conjugate {
+        let n_direct = self.direct_active[self.active];
+        for p in &self.direct[..n_direct] {
+            let (i, j, a, s) = (p.i, p.j, p.a, p.s);
+            if p.real {
+                // φ(s, τ) real: (E_iĒ_j − 1)/s with E_iĒ_j = |E_i|² or the product of two
+                // real E, or expm1 where that would cancel.
+                let (s, x) = (s.re, s.re * tau);
+                let phi = if x.abs() >= 0.5 {
+                    let est = if i == j && p.conjugate {
+                        e[i].norm_sqr()
+                    } else {
+                        e[i].re * e[j].re
+                    };
+                    (est - 1.0) / s
+                } else {
+                    x.exp_m1() / s
+                };
+                d += a.re * phi;
+                continue;
+            }
+            let est = if p.conjugate {
                 e[i] * e[j].conj()
             } else {
                 e[i] * e[j]
             };
             d += (a * phi_given(s, tau, est)).re;
         }
+        d += self.direct_rest[n_direct];
+        let (q1, q1_rate, acc_q1) = (row(Q1), row(Q1_RATE), row(ACC_Q1));
+        let (tip, tip_rate, acc_tip) = (row(TIP), row(TIP_RATE), row(ACC_TIP));
+        let (momentum, hold, hub_integral) = (row(MOMENTUM), row(HOLD), row(HUB_INTEGRAL));
         if self.cyclic {
             self.out[0] += rate;
         }
-        let o = &self.out;
         Sampled {
-            z: &o[..f],
-            joint_angle: o[f + Q1] + if self.cyclic { self.hub0 * rate } else { 0.0 },
-            joint_rate: o[f + Q1_RATE],
-            joint_acceleration: o[f + ACC_Q1],
-            tip: o[f + TIP],
-            tip_rate: o[f + TIP_RATE],
-            tip_acceleration: o[f + ACC_TIP],
-            momentum: o[f + MOMENTUM],
-            hold: o[f + HOLD],
-            hub_integral: o[f + HUB_INTEGRAL] + slow[1],
+            z: &self.out[..f],
+            joint_angle: q1 + if self.cyclic { self.hub0 * rate } else { 0.0 },
+            joint_rate: q1_rate,
+            joint_acceleration: acc_q1,
+            tip,
+            tip_rate,
+            tip_acceleration: acc_tip,
+            momentum,
+            hold,
+            hub_integral: hub_integral + slow[1],
             dissipated: d,
         }
     }
