@@ -575,11 +575,11 @@ fn exact_where_it_cannot_serve_exits_2_naming_the_key_or_the_option() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-#[test]
-fn joint_stops_list_their_impacts_and_count_them_in_the_trajectory() {
-    // The shipped scenario: two trains of sub-impacts, each ended by a plastic one.
-    let dir = scratch("joint-stop");
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/joint-stop.toml");
+/// `flexarm simulate scenarios/STEM.toml --out DIR/out` in a scratch directory DIR,
+/// asserted successful: (DIR, DIR/out, the output).
+fn simulate_shipped(stem: &str) -> (PathBuf, PathBuf, std::process::Output) {
+    let dir = scratch(stem);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../scenarios/{stem}.toml"));
     let out_dir = dir.join("out");
     let out = flexarm_in(
         &dir,
@@ -595,6 +595,13 @@ fn joint_stops_list_their_impacts_and_count_them_in_the_trajectory() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    (dir, out_dir, out)
+}
+
+#[test]
+fn joint_stops_list_their_impacts_and_count_them_in_the_trajectory() {
+    // The shipped scenario: two trains of sub-impacts, each ended by a plastic one.
+    let (dir, out_dir, out) = simulate_shipped("joint-stop");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("impacts              9 on the stops"),
@@ -644,23 +651,7 @@ fn joint_stops_list_their_impacts_and_count_them_in_the_trajectory() {
 #[test]
 fn a_wall_strike_lists_its_sub_impacts_and_plots_the_gap() {
     // The shipped scenario: trains of sub-impacts on a wall, each ended by a plastic one.
-    let dir = scratch("wall-strike");
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/wall-strike.toml");
-    let out_dir = dir.join("out");
-    let out = flexarm_in(
-        &dir,
-        &[
-            "simulate",
-            path.to_str().unwrap(),
-            "--out",
-            out_dir.to_str().unwrap(),
-        ],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let (dir, out_dir, out) = simulate_shipped("wall-strike");
     let s = read_summary(&out_dir);
     assert_eq!(s["integrator"], "radau5");
     let impacts = s["impacts"].as_array().expect("a list");

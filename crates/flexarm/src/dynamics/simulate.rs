@@ -1358,47 +1358,38 @@ pub fn simulate(
             Ok(Stop::Event { index, time, .. }) => {
                 events += 1;
                 let mut ye = propagator.state().to_vec();
-                if index == GAP_MAX_EVENT || index == GAP_MIN_EVENT {
-                    let side = if index == GAP_MAX_EVENT {
-                        StopSide::Max
+                if index == GAP_MAX_EVENT || index == GAP_MIN_EVENT || index == WALL_EVENT {
+                    if index == WALL_EVENT {
+                        match wall_impact(&mut sys, time, &mut ye) {
+                            Ok((impact, reset)) => {
+                                impacts.push(impact);
+                                if let Some(i) = reset {
+                                    resets += 1;
+                                    reset_total += i.abs();
+                                }
+                            }
+                            Err(e) => {
+                                failure = Some(Failure {
+                                    time,
+                                    reason: format!("the impact on the wall: {e}"),
+                                });
+                                break;
+                            }
+                        }
                     } else {
-                        StopSide::Min
-                    };
-                    let impact = stop_impact(&mut sys, time, &mut ye, side);
-                    impacts.push(impact);
-                    sys.rebase_stop_events(&ye);
+                        let side = if index == GAP_MAX_EVENT {
+                            StopSide::Max
+                        } else {
+                            StopSide::Min
+                        };
+                        impacts.push(stop_impact(&mut sys, time, &mut ye, side));
+                        sys.rebase_stop_events(&ye);
+                    }
                     if impacts.len() > MAX_IMPACTS {
                         failure = Some(Failure {
                             time,
                             reason: format!(
                                 "more than {MAX_IMPACTS} impacts on the stops (chattering)"
-                            ),
-                        });
-                        break;
-                    }
-                    settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
-                } else if index == WALL_EVENT {
-                    match wall_impact(&mut sys, time, &mut ye) {
-                        Ok((impact, reset)) => {
-                            impacts.push(impact);
-                            if let Some(i) = reset {
-                                resets += 1;
-                                reset_total += i.abs();
-                            }
-                        }
-                        Err(e) => {
-                            failure = Some(Failure {
-                                time,
-                                reason: format!("the impact on the wall: {e}"),
-                            });
-                            break;
-                        }
-                    }
-                    if impacts.len() > MAX_IMPACTS {
-                        failure = Some(Failure {
-                            time,
-                            reason: format!(
-                                "more than {MAX_IMPACTS} impacts on the wall (chattering)"
                             ),
                         });
                         break;
