@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import flexarm
+from conftest import ROOT
 
 
 def read_csv(path):
@@ -123,3 +124,24 @@ def test_progress_is_reported():
     assert seen == sorted(seen) and len(seen) >= 12  # one per stick/slip switch, and the end
     assert seen[-1] == 10.0
     assert math.isclose(seen[0], 0.0, abs_tol=1.0)
+
+
+def test_a_wall_strike_bit_for_bit_with_its_impacts(cli, tmp_path):
+    # scenarios/wall-strike.toml: the tip strikes a wall at 0.76 m/s in trains of
+    # sub-impacts, each ending held on the wall (persistent contact).
+    path = ROOT / "scenarios" / "wall-strike.toml"
+    s = flexarm.Scenario.from_toml(path)
+    s["simulation.duration"] = 0.3
+    short = tmp_path / "wall.toml"
+    short.write_text(s.to_toml())
+    traj = flexarm.simulate(flexarm.Scenario.from_toml(short))
+    cli("simulate", short, "--quiet", "--out", tmp_path / "o")
+    assert_trajectory_is_the_csv(traj, tmp_path / "o" / "trajectory.csv")
+    assert_summary_is_the_json(traj, tmp_path / "o" / "summary.json")
+    impacts = traj.summary["impacts"]
+    assert traj.summary["integrator"] == "radau5"
+    assert len(impacts) > 10
+    assert {i["partner"] for i in impacts} == {"wall"}
+    assert {i["regime"] for i in impacts} <= {"slip", "stick", "reversal", "held"}
+    assert sum(i["regime"] == "held" for i in impacts) >= 1
+    assert traj.impacts[-1] == len(impacts)
