@@ -1157,21 +1157,14 @@ pub fn simulate(
         if tip.gap(&wall) <= walls::CONTACT_GAP * tip.length {
             let (rate, _) = sys.wall_rates(0.0, &y, sys.joint, &wall);
             if rate < 0.0 {
-                match wall_impact(&mut sys, 0.0, &mut y) {
-                    Ok((impact, reset)) => {
-                        impacts.push(impact);
-                        if let Some(i) = reset {
-                            resets += 1;
-                            reset_total += i.abs();
-                        }
-                    }
-                    Err(e) => {
-                        failure = Some(Failure {
-                            time: 0.0,
-                            reason: format!("the impact on the wall at t = 0: {e}"),
-                        });
-                    }
-                }
+                failure = record_wall_impact(
+                    &mut sys,
+                    0.0,
+                    &mut y,
+                    &mut impacts,
+                    (&mut resets, &mut reset_total),
+                )
+                .err();
             } else if rate == 0.0 {
                 sys.on_wall = true;
                 if sys.evaluate(0.0, &y, sys.joint).contact.partial_cmp(&0.0)
@@ -1360,21 +1353,16 @@ pub fn simulate(
                 let mut ye = propagator.state().to_vec();
                 if index == GAP_MAX_EVENT || index == GAP_MIN_EVENT || index == WALL_EVENT {
                     if index == WALL_EVENT {
-                        match wall_impact(&mut sys, time, &mut ye) {
-                            Ok((impact, reset)) => {
-                                impacts.push(impact);
-                                if let Some(i) = reset {
-                                    resets += 1;
-                                    reset_total += i.abs();
-                                }
-                            }
-                            Err(e) => {
-                                failure = Some(Failure {
-                                    time,
-                                    reason: format!("the impact on the wall: {e}"),
-                                });
-                                break;
-                            }
+                        let recorded = record_wall_impact(
+                            &mut sys,
+                            time,
+                            &mut ye,
+                            &mut impacts,
+                            (&mut resets, &mut reset_total),
+                        );
+                        if let Err(f) = recorded {
+                            failure = Some(f);
+                            break;
                         }
                     } else {
                         let side = if index == GAP_MAX_EVENT {
@@ -1725,6 +1713,27 @@ fn reset_hub_on_wall(
     y[2 * n] += after - before;
     y[2 * n + 1] += iota + p * a1;
     Some((iota, after - before))
+}
+
+/// [`wall_impact`] recorded: the impact into `impacts`, a stick reset into the counts
+/// (resets, |impulse| total); a failure naming the time otherwise.
+fn record_wall_impact(
+    sys: &mut ArmSystem,
+    t: f64,
+    y: &mut [f64],
+    impacts: &mut Vec<Impact>,
+    (resets, reset_total): (&mut usize, &mut f64),
+) -> Result<(), Failure> {
+    let (impact, reset) = wall_impact(sys, t, y).map_err(|e| Failure {
+        time: t,
+        reason: format!("the impact on the wall at t = {} s: {e}", sig(t)),
+    })?;
+    impacts.push(impact);
+    if let Some(i) = reset {
+        *resets += 1;
+        *reset_total += i.abs();
+    }
+    Ok(())
 }
 
 /// The impact of the tip on the wall at time t, state y (changed in place), and the modes
