@@ -13,7 +13,7 @@
 //!   | `joint_rate` | rad/s | q̇1 |
 //!   | `tip_deflection` | m | q6, in the rotating frame |
 //!   | `tip_rate` | m/s | q̇6 |
-//!   | `kinetic_energy` | J | arm, and the object while it flies free |
+//!   | `kinetic_energy` | J | arm, and the object after a collision |
 //!   | `strain_energy` | J | link |
 //!   | `angular_momentum` | kg m²/s | about the joint |
 //!   | `friction_torque` | N m | on the hub (the holding torque while stuck) |
@@ -21,10 +21,10 @@
 //!   | `motor_torque` | N m | control law, or the torque driving a prescribed hub |
 //!   | `root_moment` | N m | M(0) = EI w''(0) |
 //!   | `tip_shear` | N | transverse force of the link on the tip mass |
-//!   | `object_x`, `object_y` | m | object position, inertial |
+//!   | `object_x`, `object_y` | m | object position (the sphere's centre), inertial |
 //!   | `energy_balance` | J | E − W − E(0), zero up to integration error |
 //!   | `momentum_balance` | kg m²/s | H − A − H(0), zero up to integration error |
-//!   | `impacts` | – | impacts on the joint stops and the wall so far (`[[stop]]`; 0 without) |
+//!   | `impacts` | – | impacts on the joint stops, the wall and the object so far (`[[stop]]`, `arm.face_half_width`; 0 without) |
 //!   | `stop_torque` | N m | a joint stop's reaction on the hub while it holds the joint, plus the wall's moment about the joint while it holds the tip; 0 otherwise |
 //!
 //!   Numbers are printed in Rust's shortest round-trip form (plain, or with an
@@ -40,10 +40,11 @@
 //!   with the stuck intervals marked (Fig. 3), the energies (J) and the friction
 //!   torque (N m).
 //! * With joint stops (`[[stop]]`): `stop-gap` (the gaps θ_max − q1, q1 − θ_min in mrad);
-//!   with a wall, `wall-gap` (the tip's gap n·(r − p) in mm); and, when the run has
-//!   impacts, `impacts` (the impact train: the stop impulse |ι| or the wall's normal
-//!   impulse Λ_n of each impact against its time on a log axis, rebounds and plastic ones
-//!   per partner).
+//!   with a wall, `wall-gap` (the tip's gap n·(r − p) in mm); with re-contact with the
+//!   object (`arm.face_half_width` > 0), `object-gap` (the object's gap e⊥·(c − r) − R to
+//!   the end effector's face in mm); and, when the run has impacts, `impacts` (the impact
+//!   train: the stop impulse |ι| or the normal impulse Λ_n on the wall or the object of
+//!   each impact against its time on a log axis, rebounds and plastic ones per partner).
 //!
 //! `--integrator NAME` overrides the scenario's `simulation.integrator`; `exact` on a
 //! scenario the exact propagator cannot serve (`model = "paper"` or `"stiffened"`, a
@@ -67,7 +68,8 @@ use crate::output::{OutputDir, write_atomic};
 use crate::plot::{Chart, Scale, Series, Style, write_png_and_svg};
 use anyhow::{Result, anyhow, bail};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
-use flexarm::dynamics::settings::{JointStop, Wall};
+use flexarm::dynamics::recontact;
+use flexarm::dynamics::settings::{JointStop, ObjectContact, Wall};
 use flexarm::dynamics::stops::ImpactRegime;
 use flexarm::dynamics::walls::Tip;
 use flexarm::dynamics::{Integrator, Sample, SimulationRun, SimulationSettings, Summary, simulate};
@@ -117,10 +119,11 @@ pub const COLUMNS: [&str; 19] = Sample::COLUMNS;
 /// The plots, by file stem.
 pub const PLOTS: [&str; 4] = ["tip-deflection", "joint-angle", "energy", "friction"];
 
-/// The plots of a run with stops (`[[stop]]`), by file stem: the impact train (written
-/// when the run has impacts), the gaps to the joint stops and the tip's gap to the wall
-/// (each when the scenario has them).
-pub const STOP_PLOTS: [&str; 3] = ["impacts", "stop-gap", "wall-gap"];
+/// The plots of a run with stops (`[[stop]]`) or re-contact with the object, by file
+/// stem: the impact train (written when the run has impacts), the gaps to the joint stops,
+/// the tip's gap to the wall and the object's gap to the end effector's face (each when
+/// the scenario has them).
+pub const STOP_PLOTS: [&str; 4] = ["impacts", "stop-gap", "wall-gap", "object-gap"];
 
 /// The names of the files a result set may hold (all but the stop plots for a complete
 /// run without stops).
@@ -239,7 +242,8 @@ pub fn run(
         .filter(|p| !not_plotted.iter().any(|n| n.starts_with(*p)))
         .collect();
     let motion = &scenario.motion;
-    if motion.joint_stop.is_some() || motion.wall.is_some() {
+    let object = motion.object_contact.filter(|c| c.active());
+    if motion.joint_stop.is_some() || motion.wall.is_some() || object.is_some() {
         let charts = [
             impact_chart(s),
             motion
@@ -248,6 +252,7 @@ pub fn run(
             motion.wall.map(|wall| {
                 wall_gap_chart(&run.samples, &span, &wall, scenario.problem.arm.length)
             }),
+            object.map(|c| object_gap_chart(&run.samples, &span, &c, scenario.problem.arm.length)),
         ];
         for (chart, stem) in charts.into_iter().zip(STOP_PLOTS) {
             if let Some(chart) = chart.and_then(drawable) {
@@ -503,7 +508,7 @@ fn friction_chart(samples: &[Sample], span: &Span, friction: Option<Friction>) -
 }
 
 /// The impact train: |ι| (N m s) of each impact on the joint stops, and the normal impulse
-/// Λ_n (N s) of each on the wall, against its time, on a logarithmic axis (an
+/// Λ_n (N s) of each on the wall or the object, against its time, on a logarithmic axis (an
 /// accumulating series is a straight line there), one series per partner and one for the
 /// plastic impacts that hold; None without impacts.
 fn impact_chart(s: &Summary) -> Option<Chart> {
@@ -513,7 +518,7 @@ fn impact_chart(s: &Summary) -> Option<Chart> {
     let mut chart = Chart::new(
         format!("Impacts: {} (impulse per impact)", s.impacts.len()),
         "time t (s)",
-        "impulse: stop |ι| (N m s), wall Λ_n (N s)",
+        "impulse: stop |ι| (N m s), wall or object Λ_n (N s)",
     )
     .with_y_scale(Scale::Log10);
     let groups = [
@@ -533,6 +538,8 @@ fn impact_chart(s: &Summary) -> Option<Chart> {
     let wall = [
         ("wall, rebound", "wall", false),
         ("wall, held (plastic)", "wall", true),
+        ("object, rebound", "object", false),
+        ("object, held (plastic)", "object", true),
     ];
     let joint = groups
         .iter()
@@ -547,7 +554,7 @@ fn impact_chart(s: &Summary) -> Option<Chart> {
             .filter(|i| {
                 i.partner == partner
                     && match (partner, regime) {
-                        ("wall", None) => i.regime != ImpactRegime::Held,
+                        ("wall" | "object", None) => i.regime != ImpactRegime::Held,
                         (_, r) => Some(i.regime) == r,
                     }
             })
@@ -599,6 +606,29 @@ fn wall_gap_chart(samples: &[Sample], span: &Span, wall: &Wall, length: f64) -> 
         samples.iter().map(|s| {
             let gap = Tip::new(length, s.joint_angle, s.tip_deflection).gap(wall);
             (s.t, 1e3 * gap)
+        }),
+    ))
+}
+
+/// The object's gap to the end effector's face e⊥·(c − r) − R (mm) over the run
+/// (`dynamics::recontact`): zero at each impact and while the object is held.
+fn object_gap_chart(
+    samples: &[Sample],
+    span: &Span,
+    contact: &ObjectContact,
+    length: f64,
+) -> Chart {
+    Chart::new(
+        format!("Gap of the object to the end effector's face{}", span.note),
+        "time t (s)",
+        "gap e⊥·(c − r) − R (mm)",
+    )
+    .with_x_range(0.0, span.end)
+    .with_series(curve(
+        "object",
+        samples.iter().map(|s| {
+            let tip = Tip::new(length, s.joint_angle, s.tip_deflection);
+            (s.t, 1e3 * recontact::gap(&tip, contact, s.object_position))
         }),
     ))
 }
@@ -709,15 +739,27 @@ fn print_summary(
         let energy: f64 = s.impacts.iter().map(|i| i.energy_lost).sum();
         let _ = writeln!(
             text,
-            "  {:<21}{} on the stops, the last at t = {} s ({} J dissipated); {}",
+            "  {:<21}{} on the {}, the last at t = {} s ({} J dissipated); {}",
             "impacts",
             s.impacts.len(),
+            match (
+                s.impacts.iter().any(|i| i.partner == "object"),
+                s.impacts.iter().any(|i| i.partner != "object"),
+            ) {
+                (true, true) => "stops and the object",
+                (true, false) => "object",
+                _ => "stops",
+            },
             num(last.time, 6),
             num(energy, 3),
-            match (s.held_from, s.tip_held_from) {
-                (Some(t), _) => format!("held at the stop from t = {} s", num(t, 6)),
-                (None, Some(t)) => format!("the tip held on the wall from t = {} s", num(t, 6)),
-                (None, None) => "not held at the end".into(),
+            match (s.held_from, s.tip_held_from, s.object_held_from) {
+                (Some(t), _, _) => format!("held at the stop from t = {} s", num(t, 6)),
+                (None, Some(t), _) => format!("the tip held on the wall from t = {} s", num(t, 6)),
+                (None, None, Some(t)) => format!(
+                    "the object held on the end effector's face from t = {} s",
+                    num(t, 6)
+                ),
+                (None, None, None) => "not held at the end".into(),
             }
         );
     }

@@ -520,10 +520,27 @@ impl ArmEquations {
         locked: bool,
         out: &mut [f64],
     ) -> f64 {
+        self.contact_force_response(q, force, 0.0, locked, out)
+    }
+
+    /// [`tip_force_response`](Self::tip_force_response) for a force F at the point
+    /// r_c = r + s e∥ of the end effector, `offset` s (m) along the link from the tip (the
+    /// end effector's face, [`crate::dynamics::recontact`]): r_c depends on q1 and q6 only,
+    /// ∂r_c/∂q1 = ẑ × r_c, ∂r_c/∂q6 = e⊥, so Q₀ = (r_c × F)_z = (r × F)_z + s f_transverse
+    /// and Q_tip = F·e⊥ — in absolute coordinates F_abs = (−q6 f_axial + s f_transverse)
+    /// e₀ + f_transverse e_tip. Checked against a dense solve (unit test below).
+    pub fn contact_force_response(
+        &mut self,
+        q: &[f64],
+        force: [f64; 2],
+        offset: f64,
+        locked: bool,
+        out: &mut [f64],
+    ) -> f64 {
         let n = self.dofs();
         let tip = self.mesh.tip();
         let delta = self.hub_extra(q);
-        let f0 = -q[tip] * force[0];
+        let f0 = -q[tip] * force[0] + offset * force[1];
         out.fill(0.0);
         out[tip] = force[1];
         let z0 = self.z[0];
@@ -861,9 +878,14 @@ mod tests {
             let l = eq.mesh().length;
             let (q, v0) = state(n);
             let force = [0.7, -1.9];
-            for locked in [false, true] {
+            // (offset 0: the tip; 0.13 m: a point of the end effector's face, Q₀ gains s f⊥)
+            for (locked, offset) in [(false, 0.0), (true, 0.0), (false, 0.13), (true, -0.08)] {
                 let mut dv = vec![0.0; n];
-                let hub = eq.tip_force_response(&q, force, locked, &mut dv);
+                let hub = if offset == 0.0 {
+                    eq.tip_force_response(&q, force, locked, &mut dv)
+                } else {
+                    eq.contact_force_response(&q, force, offset, locked, &mut dv)
+                };
                 let v1: Vec<f64> = v0.iter().zip(&dv).map(|(a, b)| a + b).collect();
                 let momentum = |eq: &mut ArmEquations, v: &[f64], i: usize| {
                     let (mut a, mut b) = (v.to_vec(), v.to_vec());
@@ -874,13 +896,13 @@ mod tests {
                 for i in 0..n {
                     let dp = momentum(&mut eq, &v1, i) - momentum(&mut eq, &v0, i);
                     let expected = match i {
-                        0 => l * force[1] - q[tip] * force[0] + hub,
+                        0 => (l + offset) * force[1] - q[tip] * force[0] + hub,
                         i if i == tip => force[1],
                         _ => 0.0,
                     };
                     assert!(
                         (dp - expected).abs() < 1e-9,
-                        "{model:?} locked {locked} {i}: {dp} vs {expected}"
+                        "{model:?} locked {locked} offset {offset} {i}: {dp} vs {expected}"
                     );
                 }
                 if locked {

@@ -7,6 +7,7 @@ pub mod equations;
 pub mod exact;
 pub(crate) mod newton;
 pub(crate) mod peaks;
+pub mod recontact;
 pub mod settings;
 pub mod simulate;
 pub mod stops;
@@ -14,8 +15,8 @@ pub mod walls;
 
 pub use equations::{ArmEquations, Damping, Hub, HubResult, Model};
 pub use settings::{
-    Control, FiniteMotion, HubMotion, InitialState, Integrator, JointStop, Propagation,
-    SimulationSettings, Wall,
+    Control, FiniteMotion, HubMotion, InitialState, Integrator, JointStop, ObjectContact,
+    Propagation, SimulationSettings, Wall,
 };
 pub use simulate::{
     Failure, MAX_TIP_MASS_RATIO, Sample, SimulationError, SimulationRun, Summary, initial_state,

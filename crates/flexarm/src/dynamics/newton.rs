@@ -406,7 +406,8 @@ impl ArmNewton {
         })
     }
 
-    /// Solves (γI − J) x = r in place (r = (r_q, r_v, r_W, r_A), length 2n + 2).
+    /// Solves (γI − J) x = r in place (r = (r_q, r_v, r_W, r_A), length 2n + 2, and the
+    /// object's (r_c, r_ċ) with re-contact on, length 2n + 6).
     pub(crate) fn solve<T: Field>(&self, f: &mut Factor<T>, r: &mut [T]) {
         let n = self.n;
         let ne = n - 1;
@@ -470,6 +471,16 @@ impl ArmNewton {
         rv[0] = xv0;
         rwa[0] = (rwa[0] + grad_w) / g;
         rwa[1] = (rwa[1] + xq0 * self.tau_q + xv0 * self.tau_v) / g;
+        // The free object's (c, ċ) with re-contact on (`dynamics::recontact`): ċ' = c̈ is 0
+        // in flight (its dependence on the state while held is left to the simplified
+        // Newton iteration), c' = ċ.
+        if rwa.len() == 6 {
+            for k in 0..2 {
+                let xv = rwa[4 + k] / g;
+                rwa[4 + k] = xv;
+                rwa[2 + k] = (rwa[2 + k] + xv) / g;
+            }
+        }
     }
 
     /// Factorizes fac·I − J (real).

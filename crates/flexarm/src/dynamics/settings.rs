@@ -272,6 +272,39 @@ pub struct Wall {
     pub rest_speed: f64,
 }
 
+/// Re-contact of the arm with the free object after a collision (`[arm] face_half_width`,
+/// `[object] radius`; [`crate::dynamics::recontact`]): the object is a sphere of radius R
+/// flying freely, the end effector a flat face through the tip along the link (its
+/// normal the collision's normal e⊥), of half-width b along e∥; a later return of the
+/// sphere onto the face is an impact solved with the event's contact law.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ObjectContact {
+    /// The object's mass m, kg (> 0).
+    pub mass: f64,
+    /// The sphere's radius R, m (≥ 0; 0: a point).
+    pub radius: f64,
+    /// The face's half-width b along the link, m (≥ 0; 0: a point tip, which a point
+    /// object never meets again — re-contact is then not modelled).
+    pub face_half_width: f64,
+    /// Coefficient of restitution e ∈ [0, 1] (the event's), in the sense of
+    /// `restitution_law`.
+    pub restitution: f64,
+    /// Coulomb coefficient μ ≥ 0 (the event's: 0 frictionless, 10⁶ for stick).
+    pub friction_coefficient: f64,
+    /// How the normal impulse ends.
+    pub restitution_law: crate::impulse::RestitutionLaw,
+    /// Rebound speed below which an impact is taken as plastic and the object held on the
+    /// face, m/s. [`DEFAULT_REST_SPEED`].
+    pub rest_speed: f64,
+}
+
+impl ObjectContact {
+    /// Whether re-contact is modelled (a face of positive half-width).
+    pub fn active(&self) -> bool {
+        self.face_half_width > 0.0
+    }
+}
+
 /// Rebound speed of the tip off a wall below which it is held on the wall, m/s (the
 /// default of `stop.rest_speed`).
 pub const DEFAULT_REST_SPEED: f64 = 1e-6;
@@ -299,6 +332,10 @@ pub struct FiniteMotion {
     /// A wall the tip must not cross (None: none).
     #[serde(default)]
     pub wall: Option<Wall>,
+    /// The free object after a collision as a contact partner of the arm (None: no free
+    /// object, or the cable).
+    #[serde(default)]
+    pub object_contact: Option<ObjectContact>,
 }
 
 impl FiniteMotion {
@@ -338,6 +375,11 @@ impl FiniteMotion {
         if self.wall.is_some() {
             return Some(
                 "a wall ([[stop]] kind = \"wall\"): its gap is not linear in the hub angle and the tip held on it is a configuration-dependent constraint; use an integrator (dop853, radau5)".into(),
+            );
+        }
+        if self.object_contact.is_some_and(|c| c.active()) {
+            return Some(
+                "re-contact with the free object (arm.face_half_width > 0): its gap is not linear in the hub angle and the object held on the face is a configuration-dependent constraint; use an integrator (dop853, radau5), or face_half_width = 0".into(),
             );
         }
         None

@@ -31,14 +31,21 @@
 //! (falling: an impact, solved by the impact process and booked in A and W) and, while the
 //! tip is held on it, g₇ = λ (falling: the wall's force would pull, the tip leaves); the
 //! held tip's normal force enters every joint mode's accelerations.
+//!
+//! Re-contact with the free object ([`crate::dynamics::recontact`]) extends the state by
+//! the object's centre and velocity (c, ċ) — y = (q, v, W, A, c, ċ) — and adds the event
+//! g₈ = g + c on the object's gap to the end effector's face (falling: an impact with the
+//! event's contact law, its energy loss booked in W; the pair's impulse is internal) and,
+//! while the object is held on the face, g₉ = λ (falling: the face would pull).
 
 use super::cable::{CableEquations, CableError, CableOptions};
 use super::equations::{ArmEquations, Hub, HubResult, Model};
 use super::exact::{ExactError, ExactPropagator};
 use super::newton::Radau5Propagator;
 use super::peaks::{MARGIN, PeakSearch, TipTerms};
-use super::settings::Wall;
+use super::recontact::{self, Flight, OBJECT_EVENT, OBJECT_RELEASE_EVENT};
 use super::settings::{Control, FiniteMotion, HubMotion, InitialState, JointStop, Propagation};
+use super::settings::{ObjectContact, Wall};
 use super::stops::{
     self, GAP_MAX_EVENT, GAP_MIN_EVENT, Impact, ImpactRegime, MAX_IMPACTS, MIN_IMPACT_INTERVAL,
     MIN_REBOUND_EXCURSION, RELEASE_EVENT, StopSide,
@@ -239,6 +246,8 @@ pub(crate) struct ArmOutputs {
     /// The quadratures W, J, and A, N m s.
     pub work: f64,
     pub angular_impulse: f64,
+    /// The free object in the state (re-contact on), m and m/s.
+    pub object: Option<Flight>,
 }
 
 impl Propagator for Stepper {
@@ -462,6 +471,9 @@ pub struct Summary {
     /// Time from which the tip stays held on the wall to the end, s (None: it does not end
     /// held; [`crate::dynamics::walls`]).
     pub tip_held_from: Option<f64>,
+    /// Time from which the free object stays held on the end effector's face to the end, s
+    /// (None: it does not end held; [`crate::dynamics::recontact`]).
+    pub object_held_from: Option<f64>,
     /// E(0), J.
     pub initial_energy: f64,
     /// E at the end, J.
@@ -553,6 +565,15 @@ pub(crate) struct ArmSystem {
     wall_offset: f64,
     /// The same for the joint stops' gaps (upper, lower; [`ArmSystem::rebase_stop_events`]).
     stop_offset: [f64; 2],
+    /// The free object as a contact partner (re-contact on; its centre and velocity are
+    /// the state's entries 2n + 2 …), whether it is held on the face, the offset c of its
+    /// event function, and whether it has passed beside the face (no longer checked).
+    pub(crate) object: Option<ObjectContact>,
+    pub(crate) on_object: bool,
+    object_offset: f64,
+    pub(crate) object_gone: bool,
+    /// The held object's acceleration c̈ = λ n/m, m/s² (0 in flight).
+    object_acc: [f64; 2],
     acc: Vec<f64>,
     /// Scratch of the coordinates' length (the wall's force response).
     response: Vec<f64>,
@@ -598,6 +619,11 @@ impl ArmSystem {
             on_wall: false,
             wall_offset: 0.0,
             stop_offset: [0.0; 2],
+            object: None,
+            on_object: false,
+            object_offset: 0.0,
+            object_gone: false,
+            object_acc: [0.0; 2],
             acc: vec![0.0; n],
             response: vec![0.0; n],
         }
@@ -607,6 +633,30 @@ impl ArmSystem {
     pub(crate) fn with_wall(mut self, wall: Option<Wall>) -> Self {
         self.wall = wall;
         self
+    }
+
+    /// The same arm with the free object `object` as a contact partner (when re-contact
+    /// is on: [`ObjectContact::active`]).
+    pub(crate) fn with_object(mut self, object: Option<ObjectContact>) -> Self {
+        self.object = object.filter(|c| c.active());
+        self
+    }
+
+    /// The object's centre and velocity in a state y (re-contact on).
+    pub(crate) fn flight(&self, y: &[f64]) -> Option<Flight> {
+        self.object.map(|_| {
+            let b = 2 * self.n + 2;
+            Flight {
+                position: [y[b], y[b + 1]],
+                velocity: [y[b + 2], y[b + 3]],
+            }
+        })
+    }
+
+    /// The held object's contact at state y (re-contact on).
+    fn object_held(&self, y: &[f64], contact: &ObjectContact) -> walls::Held {
+        let flight = self.flight(y).expect("re-contact on");
+        recontact::held(&self.tip(y), contact, &flight, y[self.n])
     }
 
     /// The same arm with the joint stops `stop`.
@@ -707,6 +757,29 @@ impl ArmSystem {
             result.torque += torque;
             (contact, contact_power, contact_moment) = (lambda, power, moment);
         }
+        // The object held on the face: λ n on it, −λ n on the arm at r_c (internal: no
+        // moment about the joint in A; the pair's power λ ġ in W).
+        self.object_acc = [0.0; 2];
+        if let (true, Some(object)) = (self.on_object, self.object) {
+            let locked = matches!(hub, Hub::Acceleration(_));
+            let held = self.object_held(y, &object);
+            let (lambda, torque) = walls::hold(
+                &mut self.eq,
+                &held,
+                q,
+                &mut self.acc,
+                locked,
+                &mut self.response,
+            );
+            result.torque += torque;
+            let tip = self.tip(y);
+            let flight = self.flight(y).expect("re-contact on");
+            let rate = recontact::gap_rate(&tip, &flight, v[0], v[self.eq.mesh().tip()]);
+            let a = lambda / object.mass;
+            self.object_acc = [a * tip.transverse[0], a * tip.transverse[1]];
+            contact = lambda;
+            contact_power = lambda * rate;
+        }
         let (friction, motor, stop) = match joint {
             Joint::Driven => (0.0, result.torque, 0.0),
             Joint::Friction(JointMode::Stick) => (result.torque - motor, motor, 0.0),
@@ -740,6 +813,16 @@ impl ArmSystem {
         }
     }
 
+    /// Rebases the object's event function g + c at a state y where it leaves the face, as
+    /// [`rebase_wall_event`](Self::rebase_wall_event) for the wall.
+    pub(crate) fn rebase_object_event(&mut self, y: &[f64]) {
+        if let (Some(object), Some(flight)) = (self.object, self.flight(y)) {
+            let tip = self.tip(y);
+            self.object_offset =
+                walls::EVENT_MARGIN * tip.length - recontact::gap(&tip, &object, flight.position);
+        }
+    }
+
     /// Rebases the joint stops' event functions g + c at a state y where the hub leaves a
     /// stop (a rebound, a release), as [`rebase_wall_event`](Self::rebase_wall_event) for
     /// the wall: c = δ − g on a side whose gap g is below δ = [`walls::EVENT_MARGIN`]
@@ -767,18 +850,68 @@ impl ArmSystem {
         Tip::new(mesh.length, y[0], y[mesh.tip()])
     }
 
-    /// The gap rate ġ and acceleration g̈ to the wall at state y in joint mode `joint` (the
-    /// FE models; the wall's own force included when the tip is held).
-    fn wall_rates(&mut self, t: f64, y: &[f64], joint: Joint, wall: &Wall) -> (f64, f64) {
+    /// Whether the end effector is held on `partner`.
+    pub(crate) fn held_on(&self, partner: Partner) -> bool {
+        match partner {
+            Partner::Wall => self.on_wall,
+            Partner::Object => self.on_object,
+        }
+    }
+
+    fn set_held(&mut self, partner: Partner, held: bool) {
+        match partner {
+            Partner::Wall => self.on_wall = held,
+            Partner::Object => self.on_object = held,
+        }
+    }
+
+    /// Rebases the event function of `partner` (the end effector leaves it).
+    fn rebase_partner(&mut self, partner: Partner, y: &[f64]) {
+        match partner {
+            Partner::Wall => self.rebase_wall_event(y),
+            Partner::Object => self.rebase_object_event(y),
+        }
+    }
+
+    /// The held contact with `partner` at state y (the FE models; `partner` present).
+    fn held_contact(&self, partner: Partner, y: &[f64]) -> walls::Held {
+        let n = self.n;
+        let tip = self.tip(y);
+        match partner {
+            Partner::Wall => walls::Held::wall(
+                &tip,
+                &self.wall.expect("a wall"),
+                y[n],
+                y[n + self.eq.mesh().tip()],
+            ),
+            Partner::Object => self.object_held(y, &self.object.expect("re-contact on")),
+        }
+    }
+
+    /// The gap rate ġ and acceleration g̈ to `partner` at state y in joint mode `joint`
+    /// (the FE models; the contact's own force included when held).
+    fn partner_rates(&mut self, t: f64, y: &[f64], joint: Joint, partner: Partner) -> (f64, f64) {
         let n = self.n;
         let tip_index = self.eq.mesh().tip();
         self.evaluate(t, y, joint);
-        let tip = self.tip(y);
-        let (a1, a2) = tip.gap_jacobian(wall);
+        let held = self.held_contact(partner, y);
+        let (a1, a2) = held.jacobian;
         let (q1dot, q6dot) = (y[n], y[n + tip_index]);
+        let (own_rate, own_acc) = match partner {
+            Partner::Wall => (0.0, 0.0),
+            Partner::Object => {
+                let tip = self.tip(y);
+                let flight = self.flight(y).expect("re-contact on");
+                let normal = tip.transverse;
+                (
+                    normal[0] * flight.velocity[0] + normal[1] * flight.velocity[1],
+                    normal[0] * self.object_acc[0] + normal[1] * self.object_acc[1],
+                )
+            }
+        };
         (
-            a1 * q1dot + a2 * q6dot,
-            a1 * self.acc[0] + a2 * self.acc[tip_index] + tip.gap_curvature(wall, q1dot, q6dot),
+            a1 * q1dot + a2 * q6dot + own_rate,
+            a1 * self.acc[0] + a2 * self.acc[tip_index] + held.curvature + own_acc,
         )
     }
 
@@ -791,7 +924,7 @@ impl ArmSystem {
 
 impl OdeSystem for ArmSystem {
     fn dim(&self) -> usize {
-        2 * self.n + 2
+        2 * self.n + 2 + if self.object.is_some() { 4 } else { 0 }
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
@@ -802,10 +935,19 @@ impl OdeSystem for ArmSystem {
         let q1dot = self.joint_rate(y);
         dydt[2 * n] = e.result.torque * q1dot - e.result.damping_power + e.contact_power;
         dydt[2 * n + 1] = e.result.torque + e.contact_moment;
+        if self.object.is_some() {
+            let b = 2 * n + 2;
+            dydt[b] = y[b + 2];
+            dydt[b + 1] = y[b + 3];
+            dydt[b + 2] = self.object_acc[0];
+            dydt[b + 3] = self.object_acc[1];
+        }
     }
 
     fn event_count(&self) -> usize {
-        if self.wall.is_some() {
+        if self.object.is_some() {
+            10
+        } else if self.wall.is_some() {
             8
         } else if self.stop.is_some() {
             6
@@ -855,13 +997,25 @@ impl OdeSystem for ArmSystem {
                 g[WALL_EVENT] = self.tip(y).gap(&wall) + self.wall_offset;
             }
         }
+        if let (Some(object), false) = (self.object, self.object_gone) {
+            if self.on_object {
+                // Release: the face's force falling through 0.
+                g[OBJECT_RELEASE_EVENT] = self.evaluate(t, y, self.joint).contact;
+            } else {
+                let flight = self.flight(y).expect("re-contact on");
+                g[OBJECT_EVENT] =
+                    recontact::gap(&self.tip(y), &object, flight.position) + self.object_offset;
+            }
+        }
     }
 
     fn event_direction(&self, index: usize) -> Direction {
         match (index, self.joint) {
-            (GAP_MAX_EVENT | GAP_MIN_EVENT | WALL_EVENT | WALL_RELEASE_EVENT, _) => {
-                Direction::Falling
-            }
+            (
+                GAP_MAX_EVENT | GAP_MIN_EVENT | WALL_EVENT | WALL_RELEASE_EVENT | OBJECT_EVENT
+                | OBJECT_RELEASE_EVENT,
+                _,
+            ) => Direction::Falling,
             (RELEASE_EVENT, _) => Direction::Rising,
             (2, _) => Direction::Rising,
             (_, Joint::Friction(JointMode::Stick)) => Direction::Rising,
@@ -885,11 +1039,14 @@ struct Start {
 #[allow(clippy::type_complexity)]
 fn after_event(
     problem: &ImpulseProblem,
+    motion: &FiniteMotion,
     object_velocity: [f64; 2],
 ) -> Result<(f64, Option<(f64, [f64; 2], [f64; 2])>), SimulationError> {
     let l = problem.arm.length;
     let q6 = problem.state.deflection.eval(l);
-    let tip_position = to_inertial(problem.state.joint_angle, [l, q6]);
+    // The object's centre: on the face's normal e⊥ at its radius R from the tip.
+    let radius = motion.object_contact.map_or(0.0, |c| c.radius);
+    let tip_position = to_inertial(problem.state.joint_angle, [l, q6 + radius]);
     Ok(match (problem.event.contact, problem.object.inertia) {
         (Contact::Capture, ObjectInertia::Mass(m)) => (problem.arm.tip_mass + m, None),
         (Contact::Capture, ObjectInertia::Fixed) => {
@@ -940,7 +1097,7 @@ fn start(
     if let Some((_, rate, _)) = motion.hub.prescribed(0.0) {
         velocities[0] = rate;
     }
-    let (tip_mass, object) = after_event(problem, outcome.object_velocity)?;
+    let (tip_mass, object) = after_event(problem, motion, outcome.object_velocity)?;
     Ok(Start {
         outcome,
         velocities,
@@ -1045,7 +1202,7 @@ fn equations_for(
     motion: &FiniteMotion,
 ) -> Result<(ArmEquations, Vec<f64>), SimulationError> {
     let mesh = crate::beam::Mesh::new(problem.arm.length, elements.max(1));
-    let (tip_mass, _) = after_event(problem, problem.object.velocity)?;
+    let (tip_mass, _) = after_event(problem, motion, problem.object.velocity)?;
     let link_mass = problem.arm.linear_density * problem.arm.length;
     if tip_mass > MAX_TIP_MASS_RATIO * link_mass {
         return Err(SimulationError::Unsupported(format!(
@@ -1092,6 +1249,9 @@ pub fn simulate(
     let mut sys = ArmSystem::new(eq, motion.friction, motion.control, motion.hub, joint)
         .with_stop(motion.joint_stop)
         .with_wall(motion.wall);
+    if settings.model != Model::GeometricallyExact && st.object.is_some_and(|o| o.0 > 0.0) {
+        sys = sys.with_object(motion.object_contact);
+    }
     let (q, v) = match settings.model {
         Model::GeometricallyExact => {
             let (cable, p, pv) = cable_start(problem, elements, motion, &q, &mut st)?;
@@ -1102,10 +1262,13 @@ pub fn simulate(
     };
     let n = sys.n;
 
-    // y0 = (q, v, W = 0, A = 0).
+    // y0 = (q, v, W = 0, A = 0), and the object's (c, ċ) with re-contact on.
     let mut y = vec![0.0; 2 * n + 2];
     y[..n].copy_from_slice(&q);
     y[n..2 * n].copy_from_slice(&v);
+    if let (Some(_), Some((_, c, u))) = (sys.object, st.object) {
+        y.extend_from_slice(&[c[0], c[1], u[0], u[1]]);
+    }
 
     let mut resets = 0usize;
     let mut reset_total = 0.0;
@@ -1130,8 +1293,8 @@ pub fn simulate(
         }
     }
 
-    let energy0 = energy(&mut sys, &y, &st);
-    let momentum0 = momentum(&mut sys, &y, &st);
+    let energy0 = energy(&mut sys, &y, &st, 0.0);
+    let momentum0 = momentum(&mut sys, &y, &st, 0.0);
 
     // A hub starting against a stop: an impact at t = 0 if it moves into it, else held
     // there if the arm pushes into it (after E(0), H(0): the impact is booked in W, A).
@@ -1155,10 +1318,11 @@ pub fn simulate(
     if let Some(wall) = sys.wall {
         let tip = sys.tip(&y);
         if tip.gap(&wall) <= walls::CONTACT_GAP * tip.length {
-            let (rate, _) = sys.wall_rates(0.0, &y, sys.joint, &wall);
+            let (rate, _) = sys.partner_rates(0.0, &y, sys.joint, Partner::Wall);
             if rate < 0.0 {
-                failure = record_wall_impact(
+                failure = record_contact_impact(
                     &mut sys,
+                    Partner::Wall,
                     0.0,
                     &mut y,
                     &mut impacts,
@@ -1176,6 +1340,40 @@ pub fn simulate(
             settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(0.0);
             tip_held_from = sys.on_wall.then_some(0.0);
         }
+    }
+
+    // The object on the face at t = 0 (re-contact on): an impact at once if the FE arm's
+    // velocities bring them together (the event's FE solution separates them; the
+    // continuous or projected states may not, by their discretization error), held if
+    // they move together and the arm pushes it, else in flight.
+    let mut object_held_from: Option<f64> = None;
+    let mut passed_beside: Option<(f64, f64)> = None;
+    if sys.object.is_some() && failure.is_none() {
+        let (rate, _) = sys.partner_rates(0.0, &y, sys.joint, Partner::Object);
+        let rest_speed = sys.object.map_or(0.0, |c| c.rest_speed);
+        if rate < 0.0 {
+            failure = record_contact_impact(
+                &mut sys,
+                Partner::Object,
+                0.0,
+                &mut y,
+                &mut impacts,
+                (&mut resets, &mut reset_total),
+            )
+            .err();
+        } else if rate < rest_speed {
+            sys.on_object = true;
+            if sys.evaluate(0.0, &y, sys.joint).contact.partial_cmp(&0.0)
+                != Some(std::cmp::Ordering::Greater)
+            {
+                sys.on_object = false;
+            }
+        }
+        if !sys.on_object {
+            sys.rebase_object_event(&y);
+        }
+        settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(0.0);
+        object_held_from = sys.on_object.then_some(0.0);
     }
 
     let propagation = motion.propagation().map_err(|reason| {
@@ -1236,14 +1434,17 @@ pub fn simulate(
     let mut last_progress = Instant::now();
     let mut reached = 0.0f64;
 
-    // The deepest penetration of the wall by the tip at a sample, m, and its time.
+    // The deepest penetration of the wall by the tip at a sample, m, and its time; the
+    // same for the object and the face.
     let mut deepest_wall = (0.0f64, 0.0f64);
+    let mut deepest_object = (0.0f64, 0.0f64);
 
     while failure.is_none() {
         raw.clear();
         raw_y.clear();
         probe.joint = sys.joint;
         probe.on_wall = sys.on_wall;
+        probe.on_object = sys.on_object;
         propagator.set_step_budget(settings.max_steps.saturating_sub(propagator.stats().steps));
         let phase_start = propagator.time();
         let first_sample = samples.len();
@@ -1316,6 +1517,14 @@ pub fn simulate(
                     deepest_wall = (-gap, t);
                 }
             }
+            if let (Some(c), Some(f), false) = (sys.object, o.object, sys.object_gone) {
+                let tip = Tip::new(o.tip_axial, s.joint_angle, s.tip_deflection);
+                let (_, along) = recontact::face_coordinates(&tip, f.position);
+                let gap = recontact::gap(&tip, &c, f.position);
+                if recontact::on_face(&c, along) && -gap > deepest_object.0 {
+                    deepest_object = (-gap, t);
+                }
+            }
             peaks.record(t, [s.tip_deflection, s.root_moment, s.tip_shear]);
             samples.push(s);
         }
@@ -1353,8 +1562,9 @@ pub fn simulate(
                 let mut ye = propagator.state().to_vec();
                 if index == GAP_MAX_EVENT || index == GAP_MIN_EVENT || index == WALL_EVENT {
                     if index == WALL_EVENT {
-                        let recorded = record_wall_impact(
+                        let recorded = record_contact_impact(
                             &mut sys,
+                            Partner::Wall,
                             time,
                             &mut ye,
                             &mut impacts,
@@ -1383,6 +1593,43 @@ pub fn simulate(
                         break;
                     }
                     settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
+                } else if index == OBJECT_EVENT {
+                    let tip = sys.tip(&ye);
+                    let flight = sys.flight(&ye).expect("re-contact on");
+                    let contact = sys.object.expect("re-contact on");
+                    let (_, offset) = recontact::face_coordinates(&tip, flight.position);
+                    if recontact::on_face(&contact, offset) {
+                        let recorded = record_contact_impact(
+                            &mut sys,
+                            Partner::Object,
+                            time,
+                            &mut ye,
+                            &mut impacts,
+                            (&mut resets, &mut reset_total),
+                        );
+                        if let Err(f) = recorded {
+                            failure = Some(f);
+                            break;
+                        }
+                        if impacts.len() > MAX_IMPACTS {
+                            failure = Some(Failure {
+                                time,
+                                reason: format!(
+                                    "more than {MAX_IMPACTS} impacts on the object (chattering)"
+                                ),
+                            });
+                            break;
+                        }
+                        settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
+                    } else {
+                        // Beside the face: the object goes by the end effector.
+                        sys.object_gone = true;
+                        passed_beside = Some((time, offset));
+                    }
+                } else if index == OBJECT_RELEASE_EVENT {
+                    // The face would pull: the object leaves it.
+                    sys.on_object = false;
+                    sys.rebase_object_event(&ye);
                 } else if index == WALL_RELEASE_EVENT {
                     // The wall's force would pull: the tip leaves it.
                     sys.on_wall = false;
@@ -1434,6 +1681,11 @@ pub fn simulate(
                 };
                 tip_held_from = if sys.on_wall {
                     tip_held_from.or(Some(time))
+                } else {
+                    None
+                };
+                object_held_from = if sys.on_object {
+                    object_held_from.or(Some(time))
                 } else {
                     None
                 };
@@ -1529,6 +1781,26 @@ pub fn simulate(
             HUB_INERTIA_WARNING_RATIO,
         ));
     }
+    if let (Some((t, s)), Some(c)) = (passed_beside, sys.object) {
+        warnings.push(format!(
+            "the object passes beside the end effector's face at t = {} s ({} m from the tip \
+             along the link, the face's half-width {} m): it goes by the arm, and is not \
+             checked against it after that",
+            sig(t),
+            sig(s),
+            sig(c.face_half_width)
+        ));
+    }
+    if deepest_object.0 > PENETRATION_WARNING * length {
+        warnings.push(format!(
+            "the object passes the end effector's face by {} m at t = {} s: an impact the \
+             event search did not locate (a grazing contact), or the held contact's drift, \
+             beyond the {} m per m of length the located impacts leave",
+            sig(deepest_object.0),
+            sig(deepest_object.1),
+            PENETRATION_WARNING
+        ));
+    }
     if deepest_wall.0 > PENETRATION_WARNING * length {
         warnings.push(format!(
             "the tip passes the wall by {} m at t = {} s: an impact the event search did not \
@@ -1598,6 +1870,11 @@ pub fn simulate(
         stick_resets: resets,
         reset_impulse_total: reset_total,
         tip_held_from: if sys.on_wall { tip_held_from } else { None },
+        object_held_from: if sys.on_object {
+            object_held_from
+        } else {
+            None
+        },
         held_from: if matches!(sys.joint, Joint::Held(_)) {
             held_from
         } else {
@@ -1649,9 +1926,11 @@ pub(crate) fn reset_hub(sys: &mut ArmSystem, y: &mut [f64], target: f64) -> (f64
     if sys.joint_rate(y) == target {
         return (0.0, 0.0);
     }
-    if let (true, Some(wall), None) = (sys.on_wall, sys.wall, &sys.cable) {
-        if let Some(done) = reset_hub_on_wall(sys, y, target, &wall) {
-            return done;
+    for partner in [Partner::Wall, Partner::Object] {
+        if sys.held_on(partner) && sys.cable.is_none() {
+            if let Some(done) = reset_hub_held(sys, y, target, partner) {
+                return done;
+            }
         }
     }
     let (q, rest) = y.split_at_mut(n);
@@ -1664,21 +1943,23 @@ pub(crate) fn reset_hub(sys: &mut ArmSystem, y: &mut [f64], target: f64) -> (f64
     (impulse, after - before)
 }
 
-/// [`reset_hub`] with the tip held on the wall: the hub impulse ι and the wall's normal
-/// impulse P on the tip together bring q̇1 to `target` and keep ġ = 0 (two linear
-/// conditions on the responses M⁻¹e₀ and M⁻¹Jᵀn); ι and P's moment P a1 are booked into
-/// A, ΔT into W. None when P would pull (P < 0): the tip then leaves the wall
-/// (`sys.on_wall` cleared) and the plain hub reset applies.
-fn reset_hub_on_wall(
+/// [`reset_hub`] with the end effector held on `partner`: the hub impulse ι and the
+/// contact's impulse P together bring q̇1 to `target` and keep ġ = 0 (two linear
+/// conditions on the responses M⁻¹e₀ and b = M⁻¹Jᵀf̂, the partner's mobility adding to
+/// ġ's share of P). ι, and P's moment P a1 on a wall (the object takes the opposite
+/// moment: internal), are booked into A, ΔT of arm and object into W. None when P would
+/// pull (P < 0): the end effector then leaves the partner (its event rebased) and the
+/// plain hub reset applies.
+fn reset_hub_held(
     sys: &mut ArmSystem,
     y: &mut [f64],
     target: f64,
-    wall: &Wall,
+    partner: Partner,
 ) -> Option<(f64, f64)> {
     let n = sys.n;
     let tip_index = sys.eq.mesh().tip();
-    let tip = sys.tip(y);
-    let (a1, a2) = tip.gap_jacobian(wall);
+    let held = sys.held_contact(partner, y);
+    let (a1, a2) = held.jacobian;
     let q = y[..n].to_vec();
     let mut hub = vec![0.0; n];
     let unit = sys.eq.hub_velocity_reset(&q, &mut hub, 1.0);
@@ -1687,46 +1968,64 @@ fn reset_hub_on_wall(
     }
     let mut normal = vec![0.0; n];
     sys.eq
-        .tip_force_response(&q, tip.rotating(wall.normal), false, &mut normal);
-    let (v0, g0) = (y[n], a1 * y[n] + a2 * y[n + tip_index]);
-    // [h₀ w₀; a·h a·w] (ι, P) = (target − q̇1, −ġ)
+        .contact_force_response(&q, held.force, held.offset, false, &mut normal);
+    let (rate0, _) = sys.partner_rates(0.0, y, sys.joint, partner);
+    let v0 = y[n];
+    // [h₀ w₀; a·h a·w + 1/m] (ι, P) = (target − q̇1, −ġ)
     let (m00, m01) = (hub[0], normal[0]);
     let (m10, m11) = (
         a1 * hub[0] + a2 * hub[tip_index],
-        a1 * normal[0] + a2 * normal[tip_index],
+        a1 * normal[0] + a2 * normal[tip_index] + held.partner_mobility,
     );
     let det = m00 * m11 - m01 * m10;
-    let (r0, r1) = (target - v0, -g0);
+    let (r0, r1) = (target - v0, -rate0);
     let iota = (r0 * m11 - m01 * r1) / det;
     let p = (m00 * r1 - m10 * r0) / det;
     if p.is_nan() || p < 0.0 || !iota.is_finite() {
-        sys.on_wall = false;
-        sys.rebase_wall_event(y);
+        sys.set_held(partner, false);
+        sys.rebase_partner(partner, y);
         return None;
     }
-    let before = sys.kinetic_energy(&q, &y[n..2 * n]);
+    let mut before = sys.kinetic_energy(&q, &y[n..2 * n]);
     for i in 0..n {
         y[n + i] += iota * hub[i] + p * normal[i];
     }
     y[n] = target;
-    let after = sys.kinetic_energy(&q, &y[n..2 * n]);
+    let mut after = sys.kinetic_energy(&q, &y[n..2 * n]);
+    let mut moment = p * a1;
+    if let (Partner::Object, Some(object)) = (partner, sys.object) {
+        // P e⊥ on the object: its velocity changes by P e⊥/m.
+        let e = sys.tip(y).transverse;
+        let b = 2 * n + 2;
+        let old = sys.flight(y).expect("re-contact on");
+        before += recontact::kinetic_energy(object.mass, &old);
+        y[b + 2] += p * e[0] / object.mass;
+        y[b + 3] += p * e[1] / object.mass;
+        after += recontact::kinetic_energy(object.mass, &sys.flight(y).expect("re-contact on"));
+        moment = 0.0;
+    }
     y[2 * n] += after - before;
-    y[2 * n + 1] += iota + p * a1;
+    y[2 * n + 1] += iota + moment;
     Some((iota, after - before))
 }
 
-/// [`wall_impact`] recorded: the impact into `impacts`, a stick reset into the counts
+/// [`contact_impact`] recorded: the impact into `impacts`, a stick reset into the counts
 /// (resets, |impulse| total); a failure naming the time otherwise.
-fn record_wall_impact(
+fn record_contact_impact(
     sys: &mut ArmSystem,
+    partner: Partner,
     t: f64,
     y: &mut [f64],
     impacts: &mut Vec<Impact>,
     (resets, reset_total): (&mut usize, &mut f64),
 ) -> Result<(), Failure> {
-    let (impact, reset) = wall_impact(sys, t, y).map_err(|e| Failure {
+    let (impact, reset) = contact_impact(sys, partner, t, y).map_err(|e| Failure {
         time: t,
-        reason: format!("the impact on the wall at t = {} s: {e}", sig(t)),
+        reason: format!(
+            "the impact on the {} at t = {} s: {e}",
+            partner.name(),
+            sig(t)
+        ),
     })?;
     impacts.push(impact);
     if let Some(i) = reset {
@@ -1736,47 +2035,114 @@ fn record_wall_impact(
     Ok(())
 }
 
-/// The impact of the tip on the wall at time t, state y (changed in place), and the modes
-/// after it (set in `sys`): the impact process with the wall's restitution, or a plastic
-/// one (e = 0) when the rebound is slower than `rest_speed`, would return sooner than
-/// [`MIN_IMPACT_INTERVAL`] or go less far than [`walls::MIN_GAP_EXCURSION`] — the tip is
-/// then held on the wall if the wall's force is compressive ([`crate::dynamics::walls`]).
-/// Returns the impact and the stick reset's impulse when the joint's rate fell into the
-/// Karnopp band.
-fn wall_impact(
+/// The end effector's contact partners besides the joint stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Partner {
+    /// The wall (`[[stop]] kind = "wall"`, or a fixed object).
+    Wall,
+    /// The free object after a collision (re-contact).
+    Object,
+}
+
+impl Partner {
+    /// The name in `summary.json`'s impacts and in messages.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Partner::Wall => "wall",
+            Partner::Object => "object",
+        }
+    }
+}
+
+/// The impact on `partner` solved at state y (not changed): the state after it, the
+/// process and the kinetic energy change ΔT (arm and object), booked in W (and, on a
+/// wall, the impulse's moment in A).
+fn solve_contact(
     sys: &mut ArmSystem,
+    partner: Partner,
+    y: &[f64],
+    restitution: f64,
+) -> Result<(Vec<f64>, crate::impulse::Process, f64), ImpulseError> {
+    let n = sys.n;
+    let (q, v) = (&y[..n], &y[n..2 * n]);
+    let mut after = y.to_vec();
+    let (impact, object) = match partner {
+        Partner::Wall => {
+            let wall = sys.wall.expect("a wall impact needs a wall");
+            (
+                walls::wall_impact(&mut sys.eq, &wall, q, v, restitution)?,
+                None,
+            )
+        }
+        Partner::Object => {
+            let contact = sys.object.expect("re-contact on");
+            let flight = sys.flight(y).expect("re-contact on");
+            let i = recontact::object_impact(&mut sys.eq, &contact, &flight, q, v, restitution)?;
+            (
+                i.arm,
+                Some((contact.mass, flight, i.object_velocity_change)),
+            )
+        }
+    };
+    for (a, d) in after[n..2 * n].iter_mut().zip(&impact.velocity_change) {
+        *a += d;
+    }
+    let before = sys.kinetic_energy(q, v);
+    let mut de = sys.kinetic_energy(&after[..n], &after[n..2 * n]) - before;
+    match object {
+        None => after[2 * n + 1] += impact.moment,
+        Some((m, flight, du)) => {
+            let b = 2 * n + 2;
+            after[b + 2] += du[0];
+            after[b + 3] += du[1];
+            let new = Flight {
+                velocity: [after[b + 2], after[b + 3]],
+                ..flight
+            };
+            de += recontact::kinetic_energy(m, &new) - recontact::kinetic_energy(m, &flight);
+        }
+    }
+    after[2 * n] += de;
+    Ok((after, impact.process, de))
+}
+
+/// The impact of the end effector on `partner` at time t, state y (changed in place), and
+/// the modes after it (set in `sys`): the impact process with the partner's restitution,
+/// or a plastic one (e = 0) when the rebound is slower than `rest_speed`, would return
+/// sooner than [`MIN_IMPACT_INTERVAL`] or go less far than [`walls::MIN_GAP_EXCURSION`] —
+/// the end effector is then held on the partner if the contact force is compressive
+/// ([`crate::dynamics::walls`], [`crate::dynamics::recontact`]). Returns the impact and
+/// the stick reset's impulse when the joint's rate fell into the Karnopp band.
+fn contact_impact(
+    sys: &mut ArmSystem,
+    partner: Partner,
     t: f64,
     y: &mut [f64],
 ) -> Result<(Impact, Option<f64>), ImpulseError> {
-    let wall = sys.wall.expect("a wall impact needs a wall");
-    let n = sys.n;
-    sys.on_wall = false;
-    let solve = |sys: &mut ArmSystem, y: &[f64], e: f64| {
-        let (q, v) = (&y[..n], &y[n..2 * n]);
-        let impact = walls::wall_impact(&mut sys.eq, &wall, q, v, e)?;
-        let mut after = y.to_vec();
-        for (a, d) in after[n..2 * n].iter_mut().zip(&impact.velocity_change) {
-            *a += d;
+    let (restitution, rest_speed) = match partner {
+        Partner::Wall => {
+            let w = sys.wall.expect("a wall impact needs a wall");
+            (w.restitution, w.rest_speed)
         }
-        let before = sys.kinetic_energy(q, v);
-        let de = sys.kinetic_energy(&after[..n], &after[n..2 * n]) - before;
-        after[2 * n] += de;
-        after[2 * n + 1] += impact.moment;
-        Ok::<_, ImpulseError>((after, impact, de))
+        Partner::Object => {
+            let c = sys.object.expect("re-contact on");
+            (c.restitution, c.rest_speed)
+        }
     };
-    let (mut after, mut impact, mut de) = solve(sys, y, wall.restitution)?;
-    let speed = impact.process.velocity[1];
-    let mut plastic = speed < wall.rest_speed;
+    sys.set_held(partner, false);
+    let (mut after, mut process, mut de) = solve_contact(sys, partner, y, restitution)?;
+    let speed = process.velocity[1];
+    let mut plastic = speed < rest_speed;
     if !plastic {
-        // Decelerated back onto the wall by g̈⁺: the next impact after 2ġ⁺/|g̈⁺|, the tip
-        // at most (ġ⁺)²/(2|g̈⁺|) from the wall in between.
+        // Decelerated back onto the partner by g̈⁺: the next impact after 2ġ⁺/|g̈⁺|, at
+        // most (ġ⁺)²/(2|g̈⁺|) from it in between.
         let rate = sys.joint_rate(&after);
         let mode = match (sys.joint, sys.friction) {
             (Joint::Driven, _) => Joint::Driven,
             (_, Some(f)) if rate.abs() < f.stick_band => Joint::Friction(JointMode::Stick),
             _ => moving_mode(sys, rate),
         };
-        let (_, acc) = sys.wall_rates(t, &after, mode, &wall);
+        let (_, acc) = sys.partner_rates(t, &after, mode, partner);
         let resolution = walls::MIN_GAP_EXCURSION * sys.eq.mesh().length;
         if acc < 0.0
             && (2.0 * speed < MIN_IMPACT_INTERVAL * acc.abs()
@@ -1786,11 +2152,11 @@ fn wall_impact(
         }
     }
     if plastic {
-        (after, impact, de) = solve(sys, y, 0.0)?;
+        (after, process, de) = solve_contact(sys, partner, y, 0.0)?;
     }
     y.copy_from_slice(&after);
     if plastic {
-        sys.on_wall = true;
+        sys.set_held(partner, true);
     }
     // The joint after the jump: stuck (with the band's reset) or slipping, free, driven.
     let rate = sys.joint_rate(y);
@@ -1805,17 +2171,17 @@ fn wall_impact(
         _ if rate == 0.0 => sys.joint = at_rest_mode(sys, t, y),
         _ => sys.joint = moving_mode(sys, rate),
     }
-    if sys.on_wall
+    if sys.held_on(partner)
         && sys.evaluate(t, y, sys.joint).contact.partial_cmp(&0.0)
             != Some(std::cmp::Ordering::Greater)
     {
-        sys.on_wall = false;
+        sys.set_held(partner, false);
     }
-    sys.rebase_wall_event(y);
-    let regime = if sys.on_wall {
+    sys.rebase_partner(partner, y);
+    let regime = if sys.held_on(partner) {
         ImpactRegime::Held
     } else {
-        match impact.process.regime {
+        match process.regime {
             Regime::Slip => ImpactRegime::Slip,
             Regime::Stick => ImpactRegime::Stick,
             Regime::Reversal => ImpactRegime::Reversal,
@@ -1824,9 +2190,9 @@ fn wall_impact(
     Ok((
         Impact {
             time: t,
-            partner: "wall",
-            normal_impulse: impact.process.impulse[1],
-            tangential_impulse: impact.process.impulse[0],
+            partner: partner.name(),
+            normal_impulse: process.impulse[1],
+            tangential_impulse: process.impulse[0],
             energy_lost: -de,
             regime,
         },
@@ -1923,25 +2289,43 @@ fn stop_impact(sys: &mut ArmSystem, t: f64, y: &mut [f64], side: StopSide) -> Im
     }
 }
 
-fn object_energy(st: &Start) -> f64 {
-    st.object
-        .map_or(0.0, |(m, _, v)| 0.5 * m * (v[0] * v[0] + v[1] * v[1]))
+/// The free object at time t (mass kg, centre and velocity): from the state when
+/// re-contact is on (`flight`), else its straight flight from the event.
+fn object_at(sys: &ArmSystem, flight: Option<Flight>, st: &Start, t: f64) -> Option<(f64, Flight)> {
+    match (sys.object, flight) {
+        (Some(c), Some(f)) => Some((c.mass, f)),
+        _ => st.object.map(|(m, r, v)| {
+            (
+                m,
+                Flight {
+                    position: [r[0] + v[0] * t, r[1] + v[1] * t],
+                    velocity: v,
+                },
+            )
+        }),
+    }
 }
 
-fn object_momentum(st: &Start) -> f64 {
-    // r × v is constant in free flight (no force, fixed origin).
-    st.object
-        .map_or(0.0, |(m, r, v)| m * (r[0] * v[1] - r[1] * v[0]))
+/// The free object's (kinetic energy J, angular momentum about the joint kg m²/s).
+fn object_terms(object: Option<(f64, Flight)>) -> (f64, f64) {
+    object.map_or((0.0, 0.0), |(m, f)| {
+        (
+            recontact::kinetic_energy(m, &f),
+            recontact::angular_momentum(m, &f),
+        )
+    })
 }
 
-fn energy(sys: &mut ArmSystem, y: &[f64], st: &Start) -> f64 {
+fn energy(sys: &mut ArmSystem, y: &[f64], st: &Start, t: f64) -> f64 {
     let n = sys.n;
-    sys.kinetic_energy(&y[..n], &y[n..2 * n]) + sys.strain_energy(&y[..n]) + object_energy(st)
+    let (object, _) = object_terms(object_at(sys, sys.flight(y), st, t));
+    sys.kinetic_energy(&y[..n], &y[n..2 * n]) + sys.strain_energy(&y[..n]) + object
 }
 
-fn momentum(sys: &mut ArmSystem, y: &[f64], st: &Start) -> f64 {
+fn momentum(sys: &mut ArmSystem, y: &[f64], st: &Start, t: f64) -> f64 {
     let n = sys.n;
-    sys.angular_momentum(&y[..n], &y[n..2 * n]) + object_momentum(st)
+    let (_, object) = object_terms(object_at(sys, sys.flight(y), st, t));
+    sys.angular_momentum(&y[..n], &y[n..2 * n]) + object
 }
 
 /// The arm's sampled quantities at state y.
@@ -1979,6 +2363,7 @@ fn arm_outputs(sys: &mut ArmSystem, t: f64, y: &[f64]) -> ArmOutputs {
         stop_torque: ev.stop,
         work: y[2 * n],
         angular_impulse: y[2 * n + 1],
+        object: sys.flight(y),
     }
 }
 
@@ -2093,11 +2478,13 @@ fn sample(
     (e0, h0): (f64, f64),
     impacts: usize,
 ) -> Sample {
-    let kinetic = o.kinetic_energy + object_energy(st);
-    let h = o.angular_momentum + object_momentum(st);
+    let object = object_at(sys, o.object, st, t);
+    let (object_energy, object_momentum) = object_terms(object);
+    let kinetic = o.kinetic_energy + object_energy;
+    let h = o.angular_momentum + object_momentum;
     let [_, root_moment, tip_shear] = peak_quantities(sys, o);
-    let object_position = match st.object {
-        Some((_, r, vo)) => [r[0] + vo[0] * t, r[1] + vo[1] * t],
+    let object_position = match object {
+        Some((_, f)) => f.position,
         None => to_inertial(o.joint_angle, [o.tip_axial, o.tip_deflection]),
     };
     Sample {

@@ -208,74 +208,102 @@ pub fn contact_frame(wall: &Wall) -> ([f64; 2], [f64; 2]) {
     ([-np[1], np[0]], np)
 }
 
-/// One impact of the tip on a wall, solved (the velocities not yet changed).
+/// One impact of the arm on a contact partner (a wall, the free object), solved (the
+/// velocities not yet changed).
 #[derive(Debug, Clone)]
 pub struct WallImpact {
-    /// The velocity change Δv (paper's coordinates).
+    /// The arm's velocity change Δv (paper's coordinates).
     pub velocity_change: Vec<f64>,
-    /// The tip impulse P, N s (inertial).
+    /// The impulse P on the arm at the contact point, N s (inertial); the partner takes −P.
     pub tip_impulse: [f64; 2],
-    /// Its moment about the joint (r × P)_z, N m s.
+    /// Its moment about the joint (r_c × P)_z, N m s.
     pub moment: f64,
-    /// The impact process (impulses on the wall in the contact frame, N s).
+    /// The impact process (impulses on the partner in the contact frame, N s).
     pub process: Process,
-    /// The contact mobility W in the contact frame, 1/kg.
+    /// The contact mobility W in the contact frame (arm and partner), 1/kg.
     pub mobility: [[f64; 2]; 2],
 }
 
-/// Solves the impact of the tip on `wall` at (q, v) of the FE equations `eq` with
-/// restitution `restitution` (the wall's own, or 0 for a plastic impact): the module docs'
-/// process. `scratch` has the coordinates' length.
-pub fn wall_impact(
+/// Where and against what the arm strikes: the contact point r_c = r + s e∥ of the end
+/// effector (`offset` s, m; 0 the tip), the contact normal n_p from the arm towards the
+/// partner (inertial, unit), and the partner's isotropic mobility (1/kg; 0 for a wall)
+/// and velocity at the contact (m/s, inertial).
+#[derive(Debug, Clone, Copy)]
+pub struct ContactPoint {
+    /// s, m.
+    pub offset: f64,
+    /// n_p.
+    pub normal: [f64; 2],
+    /// The partner's mobility 1/m, 1/kg.
+    pub partner_mobility: f64,
+    /// The partner's velocity at the contact, m/s.
+    pub partner_velocity: [f64; 2],
+}
+
+/// Solves the impact of the arm's contact point on a partner at (q, v) of the FE
+/// equations `eq` with Coulomb's μ, restitution e and `law` — the module docs' process,
+/// for a point of the end effector at offset s: its velocity in the rotating axes is
+/// (−q6 q̇1, (l + s) q̇1 + q̇6) and a force there acts through
+/// [`ArmEquations::contact_force_response`]; the partner's mobility adds to the
+/// diagonal of W.
+pub fn contact_impact(
     eq: &mut ArmEquations,
-    wall: &Wall,
+    contact: &ContactPoint,
     q: &[f64],
     v: &[f64],
-    restitution: f64,
+    (mu, restitution, law): (f64, f64, RestitutionLaw),
 ) -> Result<WallImpact, ImpulseError> {
     let n = eq.dofs();
     let tip_index = eq.mesh().tip();
     let tip = Tip::new(eq.mesh().length, q[0], q[tip_index]);
-    // Responses to unit tip impulses along e∥ and e⊥ (hub free during the impact).
+    let s = contact.offset;
+    // Responses to unit impulses along e∥ and e⊥ at r_c (hub free during the impact).
     let mut axial = vec![0.0; n];
     let mut transverse = vec![0.0; n];
-    eq.tip_force_response(q, [1.0, 0.0], false, &mut axial);
-    eq.tip_force_response(q, [0.0, 1.0], false, &mut transverse);
-    // Tip velocity in the rotating axes per unit impulse: (−q6 Δq̇1, l Δq̇1 + Δq̇6).
-    let l = tip.length;
+    eq.contact_force_response(q, [1.0, 0.0], s, false, &mut axial);
+    eq.contact_force_response(q, [0.0, 1.0], s, false, &mut transverse);
+    // The contact point's velocity in the rotating axes: (−q6 q̇1, (l + s) q̇1 + q̇6).
+    let lever = tip.length + s;
     let q6 = tip.deflection;
-    let rows = |dv: &[f64]| [-q6 * dv[0], l * dv[0] + dv[tip_index]];
+    let rows = |dv: &[f64]| [-q6 * dv[0], lever * dv[0] + dv[tip_index]];
     let (ca, ct) = (rows(&axial), rows(&transverse));
-    // W_rot[i][j]: component i of the tip's velocity per unit impulse along axis j.
+    // W_rot[i][j]: component i of the contact point's velocity per unit impulse along j.
     let w_rot = [[ca[0], ct[0]], [ca[1], ct[1]]];
-    let (tp, np) = contact_frame(wall);
-    let rt = tip.rotating(tp);
-    let rn = tip.rotating(np);
-    let frame = [rt, rn];
+    let np = contact.normal;
+    let tp = [-np[1], np[0]];
+    let frame = [tip.rotating(tp), tip.rotating(np)];
     let mut w = [[0.0; 2]; 2];
     for i in 0..2 {
         for j in 0..2 {
-            let mut s = 0.0;
+            let mut sum = 0.0;
             for a in 0..2 {
                 for b in 0..2 {
-                    s += frame[i][a] * w_rot[a][b] * frame[j][b];
+                    sum += frame[i][a] * w_rot[a][b] * frame[j][b];
                 }
             }
-            w[i][j] = s;
+            w[i][j] = sum;
         }
+        w[i][i] += contact.partner_mobility;
     }
     let sym = 0.5 * (w[0][1] + w[1][0]);
     w[0][1] = sym;
     w[1][0] = sym;
-    let rdot = tip.velocity(v[0], v[tip_index]);
-    let g0 = [-dot(tp, rdot), -dot(np, rdot)];
-    let process = impact_process(
-        w,
-        g0,
-        wall.friction_coefficient,
-        restitution,
-        wall.restitution_law,
-    )?;
+    let own = tip.velocity(v[0], v[tip_index]);
+    let rc = [
+        tip.position[0] + s * tip.axial[0],
+        tip.position[1] + s * tip.axial[1],
+    ];
+    // r_c's velocity: ṙ + s q̇1 e⊥ (the face turns with the link's axes).
+    let arm_velocity = [
+        own[0] + s * v[0] * tip.transverse[0],
+        own[1] + s * v[0] * tip.transverse[1],
+    ];
+    let rel = [
+        contact.partner_velocity[0] - arm_velocity[0],
+        contact.partner_velocity[1] - arm_velocity[1],
+    ];
+    let g0 = [dot(tp, rel), dot(np, rel)];
+    let process = impact_process(w, g0, mu, restitution, law)?;
     let [lt, ln] = process.impulse;
     let p = [-(lt * tp[0] + ln * np[0]), -(lt * tp[1] + ln * np[1])];
     let pr = tip.rotating(p);
@@ -284,7 +312,7 @@ pub fn wall_impact(
         .zip(&transverse)
         .map(|(a, b)| pr[0] * a + pr[1] * b)
         .collect();
-    let moment = tip.position[0] * p[1] - tip.position[1] * p[0];
+    let moment = rc[0] * p[1] - rc[1] * p[0];
     Ok(WallImpact {
         velocity_change,
         tip_impulse: p,
@@ -292,6 +320,95 @@ pub fn wall_impact(
         process,
         mobility: w,
     })
+}
+
+/// Solves the impact of the tip on `wall` at (q, v) of the FE equations `eq` with
+/// restitution `restitution` (the wall's own, or 0 for a plastic impact): the module docs'
+/// process ([`contact_impact`] at the tip with n_p = −n and a wall of no mobility).
+pub fn wall_impact(
+    eq: &mut ArmEquations,
+    wall: &Wall,
+    q: &[f64],
+    v: &[f64],
+    restitution: f64,
+) -> Result<WallImpact, ImpulseError> {
+    let contact = ContactPoint {
+        offset: 0.0,
+        normal: contact_frame(wall).1,
+        partner_mobility: 0.0,
+        partner_velocity: [0.0, 0.0],
+    };
+    contact_impact(
+        eq,
+        &contact,
+        q,
+        v,
+        (wall.friction_coefficient, restitution, wall.restitution_law),
+    )
+}
+
+/// A held unilateral contact of the end effector, as the driver keeps it (g = 0): its
+/// gap rate ġ = a1 q̇1 + a2 q̇6 + (the partner's part), the rest κ of
+/// g̈ = a1 q̈1 + a2 q̈6 + κ + (the partner's acceleration along the normal), the direction
+/// of the contact force on the arm per unit λ (rotating components) at the face offset,
+/// and the partner's mobility along the normal (λ's part of g̈ through the partner).
+#[derive(Debug, Clone, Copy)]
+pub struct Held {
+    /// (a1 m, a2).
+    pub jacobian: (f64, f64),
+    /// κ, m/s².
+    pub curvature: f64,
+    /// The force on the arm per unit λ, along (e∥, e⊥).
+    pub force: [f64; 2],
+    /// s, m.
+    pub offset: f64,
+    /// The partner's mobility along the normal, 1/kg (0: a wall).
+    pub partner_mobility: f64,
+}
+
+impl Held {
+    /// The tip held on `wall` at (q, v) (module docs, "Persistent contact").
+    pub fn wall(tip: &Tip, wall: &Wall, q1dot: f64, q6dot: f64) -> Self {
+        Held {
+            jacobian: tip.gap_jacobian(wall),
+            curvature: tip.gap_curvature(wall, q1dot, q6dot),
+            force: tip.rotating(wall.normal),
+            offset: 0.0,
+            partner_mobility: 0.0,
+        }
+    }
+}
+
+/// The contact force λ (N) that keeps a held contact (g̈ = 0) at q, given the arm's
+/// accelerations `acc` without it (changed in place to include it), with the hub
+/// `locked` (q̈1 prescribed): Lagrange's equations M q̈ = f + λ Jᵀf̂ give q̈ = a_f + λ b,
+/// b = M⁻¹Jᵀf̂, and g̈ = 0 gives λ = −(a1 a_f,0 + a2 a_f,tip + κ)/(a1 b₀ + a2 b_tip + 1/m)
+/// (1/m the partner's share). Returns (λ, the change of the hub torque N m); (0, 0) when
+/// the contact has no mobility along its normal. `scratch` has the coordinates' length.
+pub fn hold(
+    eq: &mut ArmEquations,
+    held: &Held,
+    q: &[f64],
+    acc: &mut [f64],
+    locked: bool,
+    scratch: &mut [f64],
+) -> (f64, f64) {
+    let tip_index = eq.mesh().tip();
+    let (a1, a2) = held.jacobian;
+    let hub = eq.contact_force_response(q, held.force, held.offset, locked, scratch);
+    let mobility = a1 * scratch[0] + a2 * scratch[tip_index] + held.partner_mobility;
+    let free = a1 * acc[0] + a2 * acc[tip_index] + held.curvature;
+    // No mobility along n (a locked hub and a wall normal along the link): the link
+    // cannot move into the wall, and no force is needed.
+    let scale = a1.abs() * scratch[0].abs() + a2.abs() * scratch[tip_index].abs();
+    if mobility <= 1e-12 * (scale + held.partner_mobility) || mobility <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let lambda = -free / mobility;
+    for (a, b) in acc.iter_mut().zip(scratch.iter()) {
+        *a += lambda * b;
+    }
+    (lambda, lambda * hub)
 }
 
 /// The wall's normal force λ (N) that keeps the tip on `wall` (g̈ = 0) at (q, v), given the
@@ -309,24 +426,26 @@ pub fn holding_force(
 ) -> (f64, f64, f64, f64) {
     let tip_index = eq.mesh().tip();
     let tip = Tip::new(eq.mesh().length, q[0], q[tip_index]);
-    let (a1, a2) = tip.gap_jacobian(wall);
-    let kappa = tip.gap_curvature(wall, v[0], v[tip_index]);
-    let f = tip.rotating(wall.normal);
-    let hub = eq.tip_force_response(q, f, locked, scratch);
-    let mobility = a1 * scratch[0] + a2 * scratch[tip_index];
-    let free = a1 * acc[0] + a2 * acc[tip_index] + kappa;
-    // No mobility along n (a locked hub and a wall normal along the link): the link
-    // cannot move into the wall, and no force is needed.
-    let scale = a1.abs() * scratch[0].abs() + a2.abs() * scratch[tip_index].abs();
-    if mobility <= 1e-12 * scale || mobility <= 0.0 {
-        return (0.0, 0.0, 0.0, 0.0);
-    }
-    let lambda = -free / mobility;
-    for (a, b) in acc.iter_mut().zip(scratch.iter()) {
-        *a += lambda * b;
-    }
+    let held = Held::wall(&tip, wall, v[0], v[tip_index]);
+    let (lambda, hub) = hold(eq, &held, q, acc, locked, scratch);
+    let (a1, a2) = held.jacobian;
     let rate = a1 * v[0] + a2 * v[tip_index];
-    (lambda, lambda * a1, lambda * hub, lambda * rate)
+    (lambda, lambda * a1, hub, lambda * rate)
+}
+
+/// The collision's tangential law as the impact process takes it in the finite motion's
+/// later impacts (μ, restitution law): frictionless as μ = 0, Coulomb as given, stick as
+/// Newton's law with μ = 10⁶ (above every sticking threshold: the process then equals
+/// stick, `impulse::process`, "Limits").
+pub fn contact_law(tangential: Tangential) -> (f64, RestitutionLaw) {
+    match tangential {
+        Tangential::Frictionless => (0.0, RestitutionLaw::Energetic),
+        Tangential::Stick => (1e6, RestitutionLaw::Newton),
+        Tangential::Coulomb {
+            friction_coefficient,
+            law,
+        } => (friction_coefficient, law),
+    }
 }
 
 /// The wall a collision with a fixed object (`object.fixed = true`) leaves for the
@@ -356,14 +475,7 @@ pub fn fixed_object_wall(problem: &ImpulseProblem, model: Model) -> Option<Wall>
         problem.state.joint_angle,
         problem.state.deflection.eval(l),
     );
-    let (friction_coefficient, restitution_law) = match tangential {
-        Tangential::Frictionless => (0.0, RestitutionLaw::Energetic),
-        Tangential::Stick => (1e6, RestitutionLaw::Newton),
-        Tangential::Coulomb {
-            friction_coefficient,
-            law,
-        } => (friction_coefficient, law),
-    };
+    let (friction_coefficient, restitution_law) = contact_law(tangential);
     Some(Wall {
         point: tip.position,
         normal: [-tip.transverse[0], -tip.transverse[1]],

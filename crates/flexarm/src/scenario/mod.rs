@@ -16,6 +16,8 @@
 //! | `arm.tip_mass` | kg | ≥ 0 | required |
 //! | `object.mass` | kg | ≥ 0 | required unless `fixed` |
 //! | `object.fixed` | – | bool: an immovable environment (no `mass`) | false |
+//! | `object.radius` | m | ≥ 0: the object is a sphere of this radius (its centre on the face's normal at the event); > 0 only with `event.tangential = "frictionless"`; only with a collision on a free object | 0 (a point) |
+//! | `arm.face_half_width` | m | ≥ 0: the end effector's flat face along the link at the tip ([`crate::dynamics::recontact`]); > 0 makes the object's later returns onto it impacts (re-contact; the FE models, no wall, a free hub; not with `integrator = "exact"`); only with a collision on a free object | 0 (a point tip: no re-contact) |
 //! | `object.velocity` | m/s, inertial | finite [x0, y0]; [0, 0] for a fixed object | required unless `fixed` ([0, 0]) |
 //! | `pre_impact.joint_angle` | rad | finite | 0 |
 //! | `pre_impact.joint_rate` | rad/s | finite; 0 with a prescribed hub motion (it starts from rest) | 0 |
@@ -87,7 +89,7 @@ use crate::dynamics::settings::{DEFAULT_REST_RATE, DEFAULT_REST_SPEED};
 use crate::dynamics::walls::{Tip, fixed_object_wall};
 use crate::dynamics::{
     Control, Damping, FiniteMotion, HubMotion, InitialState, Integrator, JointStop, Model,
-    Propagation, SimulationSettings, Wall,
+    ObjectContact, Propagation, SimulationSettings, Wall,
 };
 use crate::friction::{DEFAULT_STICK_BAND, Friction};
 use crate::impulse::{
@@ -212,11 +214,13 @@ impl Scenario {
             .section("arm")?
             .ok_or_else(|| root.error("arm", "missing section [arm]"))?;
         let arm = read_arm(&arm_s)?;
+        let face_half_width = arm_s.number_optional("face_half_width", Range::NonNegative, "m")?;
 
         let object_s = root
             .section("object")?
             .ok_or_else(|| root.error("object", "missing section [object]"))?;
         let object = read_object(&object_s)?;
+        let object_radius = object_s.number_optional("radius", Range::NonNegative, "m")?;
 
         let state = match root.section("pre_impact")? {
             Some(s) => read_state(&s)?,
@@ -267,6 +271,7 @@ impl Scenario {
                 .transpose()?,
             joint_stop: None,
             wall: None,
+            object_contact: None,
         };
         (motion.joint_stop, motion.wall) = read_stops(&root, &arm, &state, &motion)?;
         // A collision with a fixed object leaves it as a wall at the tip (`dynamics::walls`).
@@ -286,6 +291,12 @@ impl Scenario {
             }
             motion.wall = Some(w);
         }
+        motion.object_contact = object_contact(
+            &root,
+            (&object, &event, &motion),
+            face_half_width,
+            object_radius,
+        )?;
         // Only `integrator = "exact"` on a scenario the exact propagator cannot serve
         // fails to resolve ("auto" falls back to DOP853).
         let propagation = motion.propagation().map_err(|reason| {
@@ -354,6 +365,96 @@ impl Scenario {
 /// and then silently ignored), naming the key and what disables it. The keys read
 /// within one section do this there (`event.restitution` with a capture,
 /// `hub.spin_rate` with a free hub, `control.set_angle` without a stiffness).
+/// The free object after a collision as a contact partner of the finite motion
+/// (`arm.face_half_width` b, `object.radius` R; [`crate::dynamics::recontact`]), with the
+/// event's contact law. None without a free object (a capture, a fixed or massless
+/// object) or for the geometrically exact link; the keys are refused where they have no
+/// effect or the model does not cover them.
+fn object_contact(
+    root: &Section,
+    (object, event, motion): (&Object, &Event, &FiniteMotion),
+    face_half_width: Option<f64>,
+    radius: Option<f64>,
+) -> Result<Option<ObjectContact>, ScenarioError> {
+    let given = [
+        ("arm.face_half_width", face_half_width),
+        ("object.radius", radius),
+    ];
+    let first_given = given.iter().find(|(_, v)| v.is_some()).map(|(k, _)| *k);
+    let (
+        Contact::Collision {
+            restitution,
+            tangential,
+        },
+        ObjectInertia::Mass(mass),
+    ) = (event.contact, object.inertia)
+    else {
+        return match first_given {
+            Some(key) => Err(root.error(
+                key,
+                "applies only to a collision with a free object (event.type = \"collision\", object.mass > 0), whose later returns onto the end effector it shapes: remove it",
+            )),
+            None => Ok(None),
+        };
+    };
+    if mass <= 0.0 {
+        return match first_given {
+            Some(key) => Err(root.error(
+                key,
+                "has no effect with object.mass = 0 (no object to meet again): remove it",
+            )),
+            None => Ok(None),
+        };
+    }
+    let (b, r) = (face_half_width.unwrap_or(0.0), radius.unwrap_or(0.0));
+    if motion.settings.model == Model::GeometricallyExact {
+        return match first_given {
+            Some(key) => Err(root.error(
+                key,
+                "re-contact with the object is modelled for the FE models (linear, paper, stiffened), not for model = \"geometrically_exact\": remove it",
+            )),
+            None => Ok(None),
+        };
+    }
+    if r > 0.0 && tangential != Tangential::Frictionless {
+        return Err(root.error(
+            "object.radius",
+            format!(
+                "= {} m with event.tangential = \"{}\": a sphere under friction spins (its rotational inertia enters the tangential mobility, 1/m + R²/I), which the event's solvers do not model; use radius = 0 (a point object) or a frictionless collision",
+                shown(r),
+                match tangential {
+                    Tangential::Stick => "stick",
+                    _ => "coulomb",
+                }
+            ),
+        ));
+    }
+    if b > 0.0 {
+        if motion.wall.is_some() {
+            return Err(root.error(
+                "arm.face_half_width",
+                "> 0 with a [[stop]] wall: the end effector has one contact partner besides the joint stops (the wall, or the free object); remove one",
+            ));
+        }
+        if motion.hub != HubMotion::Free {
+            return Err(root.error(
+                "arm.face_half_width",
+                "> 0 with hub.motion = \"spin_up\": a prescribed hub cannot take the impulse of a later impact; remove it",
+            ));
+        }
+    }
+    let (friction_coefficient, restitution_law) = crate::dynamics::walls::contact_law(tangential);
+    Ok(Some(ObjectContact {
+        mass,
+        radius: r,
+        face_half_width: b,
+        restitution,
+        friction_coefficient,
+        restitution_law,
+        rest_speed: DEFAULT_REST_SPEED,
+    }))
+}
+
 fn no_silent_keys(
     root: &Section,
     object: &Object,
@@ -468,6 +569,7 @@ fn read_arm(s: &Section) -> Result<Arm, ScenarioError> {
         "area",
         "hub_inertia",
         "tip_mass",
+        "face_half_width",
     ])?;
     Ok(Arm {
         length: s.number_required("length", Range::Positive, "m")?,
@@ -481,7 +583,7 @@ fn read_arm(s: &Section) -> Result<Arm, ScenarioError> {
 }
 
 fn read_object(s: &Section) -> Result<Object, ScenarioError> {
-    s.finish(&["mass", "velocity", "fixed"])?;
+    s.finish(&["mass", "velocity", "fixed", "radius"])?;
     let fixed = s.bool_or("fixed", false)?;
     if fixed {
         if s.has("mass") {

@@ -973,6 +973,8 @@ impl ExactPropagator {
             stop_torque: stop,
             work,
             angular_impulse,
+            // (Re-contact with the object is not served by the exact propagator.)
+            object: None,
         }
     }
 
