@@ -1343,15 +1343,17 @@ pub fn simulate(
     }
 
     // The object on the face at t = 0 (re-contact on): an impact at once if the FE arm's
-    // velocities bring them together (the event's FE solution separates them; the
-    // continuous or projected states may not, by their discretization error), held if
-    // they move together and the arm pushes it, else in flight.
+    // velocities bring them together faster than `rest_speed` (the event's FE solution
+    // separates them; the continuous or projected states may not, by their
+    // discretization error), held if they move together and the arm pushes it, else in
+    // flight (a slower approach is then located as an impact).
     let mut object_held_from: Option<f64> = None;
     let mut passed_beside: Option<(f64, f64)> = None;
     if sys.object.is_some() && failure.is_none() {
         let (rate, _) = sys.partner_rates(0.0, &y, sys.joint, Partner::Object);
         let rest_speed = sys.object.map_or(0.0, |c| c.rest_speed);
-        if rate < 0.0 {
+        // (A plastic event leaves ġ = 0 to rounding: moving together, not an impact.)
+        if rate <= -rest_speed {
             failure = record_contact_impact(
                 &mut sys,
                 Partner::Object,
@@ -1361,7 +1363,7 @@ pub fn simulate(
                 (&mut resets, &mut reset_total),
             )
             .err();
-        } else if rate < rest_speed {
+        } else if rate.abs() < rest_speed {
             sys.on_object = true;
             if sys.evaluate(0.0, &y, sys.joint).contact.partial_cmp(&0.0)
                 != Some(std::cmp::Ordering::Greater)
