@@ -314,7 +314,8 @@ fn a_sphere_starts_its_radius_off_the_face_and_is_struck_on_its_surface() {
     let s = &r.summary;
     assert!(s.failure.is_none() && s.warnings.is_empty(), "{s:?}");
     // At the event (q1 = 0, a straight link) the centre is R along e⊥ = ŷ from the tip.
-    assert_eq!(r.samples[0].object_position, [0.725, radius]);
+    let c0 = r.samples[0].object_position;
+    assert!(c0[0].to_bits() == 0.725f64.to_bits() && c0[1].to_bits() == radius.to_bits());
     assert_eq!(s.impacts.len(), 2);
     // At each impact the surface touches the face: e⊥·(c − r) = R (the sample nearest the
     // impact, the gap closing at most |ġ| × 1 ms from it).
@@ -379,7 +380,7 @@ fn bad_input_names_the_key() {
             "simulation.integrator",
         ),
         (
-            strike("dop853", "restitution = 0.3").replace("tip_mass = 0.55", "tip_mass = 0.55").replace(
+            strike("dop853", "restitution = 0.3").replace(
                 "[simulation]",
                 "[[stop]]\nkind = \"wall\"\npoint = [0.0, 0.05]\nnormal = [0.0, -1.0]\nrestitution = 0.5\n\n[simulation]",
             ),
