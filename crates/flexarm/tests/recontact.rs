@@ -307,7 +307,7 @@ fn the_default_face_is_a_point_and_the_object_flies_through_unchanged() {
 
 #[test]
 fn a_sphere_starts_its_radius_off_the_face_and_is_struck_on_its_surface() {
-    let radius = 0.02;
+    let radius: f64 = 0.02;
     let text = strike_mass("dop853", "restitution = 1.0", 5.0)
         .replace("[object]\n", &format!("[object]\nradius = {radius}\n"));
     let r = run(&text);
