@@ -687,6 +687,83 @@ fn a_wall_strike_lists_its_sub_impacts_and_plots_the_gap() {
 }
 
 #[test]
+fn a_re_contact_lists_its_impacts_on_the_object_and_plots_its_gap() {
+    // The shipped scenario: a plastic strike on a free ball, which the link's vibration
+    // brings back onto the end effector's face in trains of sub-impacts.
+    let (dir, out_dir, out) = simulate_shipped("recontact");
+    let s = read_summary(&out_dir);
+    let impacts = s["impacts"].as_array().expect("a list");
+    assert!(impacts.len() > 10, "{s}");
+    let mut held = 0;
+    for i in impacts {
+        assert_eq!(i["partner"], "object");
+        assert_eq!(number(i, "tangential_impulse"), 0.0, "frictionless: {i}");
+        let regime = i["regime"].as_str().unwrap();
+        assert!(["slip", "stick", "held"].contains(&regime), "{i}");
+        held += usize::from(regime == "held");
+        assert!(number(i, "normal_impulse") >= 0.0 && number(i, "energy_lost") >= 0.0);
+    }
+    assert!(held >= 1);
+    assert!(
+        s["object_held_from"].is_null(),
+        "the ball leaves in the end: {s}"
+    );
+    // No moment acts about the joint: arm and ball keep their angular momentum.
+    assert!(number(&s, "momentum_drift") < 1e-12, "{s}");
+    let (header, rows) = read_csv(&out_dir.join("trajectory.csv"));
+    let count = header.iter().position(|h| h == "impacts").unwrap();
+    assert!(same(rows.last().unwrap()[count], impacts.len() as f64));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains(&format!(
+            "impacts              {} on the object",
+            impacts.len()
+        )) && stdout.contains("impacts.png/.svg, object-gap.png/.svg, summary.json"),
+        "{stdout}"
+    );
+    for stem in ["impacts", "object-gap"] {
+        for ext in ["png", "svg"] {
+            let f = out_dir.join(format!("{stem}.{ext}"));
+            assert!(std::fs::metadata(&f).is_ok_and(|m| m.len() > 1000), "{f:?}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_bad_face_or_radius_exits_2_naming_the_key() {
+    let dir = scratch("bad-face");
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/recontact.toml");
+    let text = std::fs::read_to_string(shipped).unwrap();
+    for (bad, key) in [
+        (
+            text.replace("face_half_width = 0.01", "face_half_width = -0.01"),
+            "arm.face_half_width",
+        ),
+        (
+            text.replace("radius = 0.0 ", "radius = -1.0 "),
+            "object.radius",
+        ),
+        (
+            // A sphere under friction would spin: refused.
+            text.replace("radius = 0.0 ", "radius = 0.02 ")
+                .replace("tangential = \"frictionless\"", "tangential = \"stick\""),
+            "object.radius",
+        ),
+    ] {
+        assert_ne!(bad, text);
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, bad).unwrap();
+        let out = flexarm_in(&dir, &["simulate", path.to_str().unwrap(), "--out", "o"]);
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(key) && err.contains("bad.toml"), "{err}");
+        assert!(!dir.join("o").exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_bad_stop_exits_2_naming_the_key() {
     let dir = scratch("bad-stop");
     for (stop, key) in [

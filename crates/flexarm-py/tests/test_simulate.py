@@ -145,3 +145,24 @@ def test_a_wall_strike_bit_for_bit_with_its_impacts(cli, tmp_path):
     assert {i["regime"] for i in impacts} <= {"slip", "stick", "reversal", "held"}
     assert sum(i["regime"] == "held" for i in impacts) >= 1
     assert traj.impacts[-1] == len(impacts)
+
+
+def test_a_re_contact_bit_for_bit_with_its_impacts_on_the_object(cli, tmp_path):
+    # scenarios/recontact.toml: a plastic strike on a free ball, which the link's
+    # vibration brings back onto the end effector's face in trains of sub-impacts.
+    path = ROOT / "scenarios" / "recontact.toml"
+    s = flexarm.Scenario.from_toml(path)
+    s["simulation.duration"] = 0.1
+    short = tmp_path / "recontact.toml"
+    short.write_text(s.to_toml())
+    traj = flexarm.simulate(flexarm.Scenario.from_toml(short))
+    cli("simulate", short, "--quiet", "--out", tmp_path / "o")
+    assert_trajectory_is_the_csv(traj, tmp_path / "o" / "trajectory.csv")
+    assert_summary_is_the_json(traj, tmp_path / "o" / "summary.json")
+    impacts = traj.summary["impacts"]
+    assert len(impacts) > 10
+    assert {i["partner"] for i in impacts} == {"object"}
+    assert sum(i["regime"] == "held" for i in impacts) >= 1
+    assert traj.impacts[-1] == len(impacts)
+    # The ball's centre is in the trajectory, and no moment acts on arm and ball.
+    assert traj.summary["momentum_drift"] < 1e-12

@@ -116,10 +116,11 @@ fn a_rigid_arm_catches_the_object_at_the_closed_form_time_and_ends_pushing_it() 
         let q1 = omega * t + 0.5 * alpha * t * t;
         vo * t * q1.cos() - LENGTH * q1.sin()
     };
+    // (Measured: 2.3e-10 s apart; the link's lag under the torque is ~1e-8 m.)
     let t1 = first_root(gap, 1e-4);
     let times: Vec<f64> = s.impacts.iter().map(|i| i.time).collect();
     assert!(
-        (times[0] - t1).abs() < 1e-6,
+        (times[0] - t1).abs() < 1e-8,
         "re-contact at {} vs the closed form {t1}",
         times[0]
     );
