@@ -697,7 +697,10 @@ fn a_re_contact_lists_its_impacts_on_the_object_and_plots_its_gap() {
     let mut held = 0;
     for i in impacts {
         assert_eq!(i["partner"], "object");
-        assert!(number(i, "tangential_impulse").abs() < 1e-300, "frictionless: {i}");
+        assert!(
+            number(i, "tangential_impulse").abs() < 1e-300,
+            "frictionless: {i}"
+        );
         let regime = i["regime"].as_str().unwrap();
         assert!(["slip", "stick", "held"].contains(&regime), "{i}");
         held += usize::from(regime == "held");

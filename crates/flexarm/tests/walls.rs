@@ -2,19 +2,13 @@
 //! accumulating impact series and its persistent contact, energy across elastic impacts,
 //! flexible strikes that end held or separated for every FE model, and the input errors.
 
+mod common;
+
+use common::{run, scenario};
 use flexarm::dynamics::stops::ImpactRegime;
 use flexarm::dynamics::walls::DEFAULT_REST_SPEED;
-use flexarm::dynamics::{ArmEquations, Model, SimulationRun, simulate};
+use flexarm::dynamics::{ArmEquations, Model, simulate};
 use flexarm::scenario::Scenario;
-
-fn scenario(text: &str) -> Scenario {
-    Scenario::from_toml_str(text, "test").unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn run(text: &str) -> SimulationRun {
-    let s = scenario(text);
-    simulate(&s.problem, s.elements, &s.motion, &mut |_| {}).expect("runs")
-}
 
 const LENGTH: f64 = 0.725;
 const TIP_MASS: f64 = 1.0;

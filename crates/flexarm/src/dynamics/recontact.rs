@@ -200,9 +200,9 @@ pub const MIN_GAP_EXCURSION: f64 = walls::MIN_GAP_EXCURSION;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::walls::tests::arm_state;
     use crate::dynamics::{Hub, Model};
     use crate::impulse::RestitutionLaw;
-    use crate::model::Arm;
     use proptest::prelude::*;
 
     fn contact(mass: f64, mu: f64, e: f64, law: RestitutionLaw) -> ObjectContact {
@@ -252,16 +252,6 @@ mod tests {
             (acc - (g(t + h) - 2.0 * g(t) + g(t - h)) / (h * h)).abs() < 1e-5,
             "{acc}"
         );
-    }
-
-    fn arm_state(model: Model, values: &[f64], n_el: usize) -> (ArmEquations, Vec<f64>, Vec<f64>) {
-        let arm = Arm::paper();
-        let eq = ArmEquations::new(&arm, arm.tip_mass, n_el, model, None).unwrap();
-        let n = eq.dofs();
-        let mut q: Vec<f64> = (0..n).map(|i| 1e-2 * values[i % values.len()]).collect();
-        let v: Vec<f64> = (0..n).map(|i| values[(i + 2) % values.len()]).collect();
-        q[0] = 0.7 * values[0];
-        (eq, q, v)
     }
 
     proptest! {

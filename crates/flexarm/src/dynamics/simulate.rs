@@ -1562,11 +1562,30 @@ pub fn simulate(
             Ok(Stop::Event { index, time, .. }) => {
                 events += 1;
                 let mut ye = propagator.state().to_vec();
-                if index == GAP_MAX_EVENT || index == GAP_MIN_EVENT || index == WALL_EVENT {
-                    if index == WALL_EVENT {
+                // A return of the object beside the face (|s| > b): it goes by the arm.
+                let beside = (index == OBJECT_EVENT)
+                    .then(|| {
+                        let tip = sys.tip(&ye);
+                        let flight = sys.flight(&ye).expect("re-contact on");
+                        let contact = sys.object.expect("re-contact on");
+                        let (_, offset) = recontact::face_coordinates(&tip, flight.position);
+                        (!recontact::on_face(&contact, offset)).then_some(offset)
+                    })
+                    .flatten();
+                if let Some(offset) = beside {
+                    sys.object_gone = true;
+                    passed_beside = Some((time, offset));
+                } else if [GAP_MAX_EVENT, GAP_MIN_EVENT, WALL_EVENT, OBJECT_EVENT].contains(&index)
+                {
+                    let partner = match index {
+                        WALL_EVENT => Some(Partner::Wall),
+                        OBJECT_EVENT => Some(Partner::Object),
+                        _ => None,
+                    };
+                    if let Some(partner) = partner {
                         let recorded = record_contact_impact(
                             &mut sys,
-                            Partner::Wall,
+                            partner,
                             time,
                             &mut ye,
                             &mut impacts,
@@ -1589,45 +1608,17 @@ pub fn simulate(
                         failure = Some(Failure {
                             time,
                             reason: format!(
-                                "more than {MAX_IMPACTS} impacts on the stops (chattering)"
+                                "more than {MAX_IMPACTS} impacts on the {} (chattering)",
+                                if partner == Some(Partner::Object) {
+                                    "object"
+                                } else {
+                                    "stops"
+                                }
                             ),
                         });
                         break;
                     }
                     settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
-                } else if index == OBJECT_EVENT {
-                    let tip = sys.tip(&ye);
-                    let flight = sys.flight(&ye).expect("re-contact on");
-                    let contact = sys.object.expect("re-contact on");
-                    let (_, offset) = recontact::face_coordinates(&tip, flight.position);
-                    if recontact::on_face(&contact, offset) {
-                        let recorded = record_contact_impact(
-                            &mut sys,
-                            Partner::Object,
-                            time,
-                            &mut ye,
-                            &mut impacts,
-                            (&mut resets, &mut reset_total),
-                        );
-                        if let Err(f) = recorded {
-                            failure = Some(f);
-                            break;
-                        }
-                        if impacts.len() > MAX_IMPACTS {
-                            failure = Some(Failure {
-                                time,
-                                reason: format!(
-                                    "more than {MAX_IMPACTS} impacts on the object (chattering)"
-                                ),
-                            });
-                            break;
-                        }
-                        settle = (sys.joint == Joint::Friction(JointMode::Stick)).then_some(time);
-                    } else {
-                        // Beside the face: the object goes by the end effector.
-                        sys.object_gone = true;
-                        passed_beside = Some((time, offset));
-                    }
                 } else if index == OBJECT_RELEASE_EVENT {
                     // The face would pull: the object leaves it.
                     sys.on_object = false;

@@ -487,7 +487,7 @@ pub fn fixed_object_wall(problem: &ImpulseProblem, model: Model) -> Option<Wall>
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::dynamics::{Hub, Model};
     use crate::impulse::RestitutionLaw;
@@ -526,7 +526,13 @@ mod tests {
         assert!((dot(w.normal, v) - rate).abs() < 1e-15);
     }
 
-    fn arm_state(model: Model, values: &[f64], n_el: usize) -> (ArmEquations, Vec<f64>, Vec<f64>) {
+    /// A state of the paper's arm on `n_el` elements from six numbers in [−1, 1]: q1 and
+    /// centimetre deflections, rates of order 1.
+    pub(crate) fn arm_state(
+        model: Model,
+        values: &[f64],
+        n_el: usize,
+    ) -> (ArmEquations, Vec<f64>, Vec<f64>) {
         let arm = Arm::paper();
         let eq = ArmEquations::new(&arm, arm.tip_mass, n_el, model, None).unwrap();
         let n = eq.dofs();

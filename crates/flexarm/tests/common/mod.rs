@@ -2,8 +2,10 @@
 //! valid impulsive problems (no external RNG, so the cases are the same everywhere).
 #![allow(dead_code)]
 
+use flexarm::dynamics::{SimulationRun, simulate};
 use flexarm::impulse::{Contact, Event, ImpressedImpulses, ImpulseProblem, Tangential};
 use flexarm::model::{Arm, ArmState, Object, ObjectInertia, Polynomial};
+use flexarm::scenario::Scenario;
 
 /// SplitMix64.
 pub struct Rng(u64);
@@ -129,4 +131,15 @@ pub fn dense_solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
         x[i] = (b[i] - s) / a[i][i];
     }
     x
+}
+
+/// The scenario of a TOML text (panics with the error: a test's own fixture).
+pub fn scenario(text: &str) -> Scenario {
+    Scenario::from_toml_str(text, "test").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The finite motion of a scenario's TOML text.
+pub fn run(text: &str) -> SimulationRun {
+    let s = scenario(text);
+    simulate(&s.problem, s.elements, &s.motion, &mut |_| {}).expect("runs")
 }
