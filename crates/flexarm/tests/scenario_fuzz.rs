@@ -27,9 +27,10 @@ const SCHEMA: [(&str, &[&str]); 12] = [
             "area",
             "hub_inertia",
             "tip_mass",
+            "face_half_width",
         ],
     ),
-    ("object", &["mass", "velocity", "fixed"]),
+    ("object", &["mass", "velocity", "fixed", "radius"]),
     (
         "pre_impact",
         &["joint_angle", "joint_rate", "deflection", "deflection_rate"],
@@ -40,6 +41,8 @@ const SCHEMA: [(&str, &[&str]); 12] = [
             "type",
             "restitution",
             "tangential",
+            "friction_coefficient",
+            "restitution_law",
             "impulses",
             "detachment",
         ],
@@ -71,8 +74,11 @@ const SCHEMA: [(&str, &[&str]); 12] = [
 ];
 
 /// Every string value the schema knows, and a few it does not.
-const WORDS: [&str; 20] = [
+const WORDS: [&str; 23] = [
     "capture",
+    "coulomb",
+    "energetic",
+    "newton",
     "collision",
     "impulse",
     "frictionless",
