@@ -65,13 +65,29 @@
 //! ġ = 0, or the object leaves if that impulse would pull (as for the walls).
 //!
 //! # What was measured
-//! Unit tests below: ġ and g̈ against central differences of g (1e-8, 1e-5); the impact's
-//! balances over random states (property test: energy never gained under the energetic
-//! law, conserved for e = 1 and μ = 0, the process's ΔT equal to the arm's and the object's
-//! kinetic-energy change, the angular momentum about the joint of arm and object
-//! unchanged, the normal relative velocity separating); the holding force makes g̈ = 0.
-//! `tests/recontact.rs`: the finite motion's re-contacts against a rigid closed form and
-//! its balances.
+//! Unit tests below: ġ and g̈ against central differences of g along a motion with an
+//! accelerating object (1e-8, 1e-5); over random states, object masses (0.01–10 kg),
+//! offsets on the face, velocities, μ ∈ [0, 2], e, N ∈ [1, 7] and the three FE models
+//! (property test): the energetic law never gains energy, e = 1 with μ = 0 conserves it,
+//! the process's ΔT equals the arm's and the object's kinetic-energy change to 1e-12, the
+//! angular momentum of arm and object about the joint is unchanged to 1e-11, the normal
+//! relative velocity ends separating; the holding force makes g̈ = 0 to 1e-10 (hub free
+//! and locked). `tests/recontact.rs`: a nearly rigid arm (1 kg end effector, light stiff
+//! link, 1e-3 kg m² hub) striking a 0.5 kg object at rest (e = 0.5) and then driven by
+//! 1 N m catches it again at the rigid closed form's time (2.3e-10 s apart); its impact
+//! intervals then shrink by the effective restitution e' = (1 + e)(a1²/J + 1/m)/W_nn − 1
+//! with a1 = l + s (the end effector rebounds impulsively, the rigid motion carries it),
+//! taken at each impact's offset s — 0.49952 to 0.49986 as s grows to 0.9 mm, the light
+//! hub's share s²/J_h of W_nn — to 2e-5 once the intervals are short enough that the
+//! face's turning does not change the contact's acceleration (the first ones are off by a
+//! part ∝ the interval, 6.6e-4 at the first), and the object is held 1.6 µs before the
+//! series' limit (bound 2.9 µs), its gap closed to 1e-9 m while pushed; e = 1: no energy
+//! lost at any impact (1e-12 of E), the angular momentum of arm and object kept to 1e-14;
+//! a sphere starts R off the face and is struck on its surface. A train of sub-impacts is
+//! sensitive to perturbations: on `scenarios/recontact.toml` with e = 0.3 and a 2 kg ball,
+//! DOP853 at rtol 1e-10 and 1e-13 agree on the first three impact times to 1e-10 s, then
+//! part by 1e-9 s at the fourth (a grazing one, 1.5e-3 N s) and about tenfold more at each
+//! impact after it; DOP853 and RADAU5 agree on the first four to 5e-9 s.
 
 use super::equations::ArmEquations;
 use super::settings::ObjectContact;
