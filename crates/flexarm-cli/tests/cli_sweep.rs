@@ -142,22 +142,25 @@ fn one_and_two_threads_give_byte_identical_csvs() {
     assert_eq!(text, csv(&two));
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     assert_eq!(
-        &header[header.len() - 5..],
+        &header[header.len() - 6..],
         &[
             "peak_tip_deflection",
             "peak_root_moment",
             "settle_time",
             "final_joint_angle",
+            "impacts",
             "simulation_failure"
         ]
     );
     for l in text.lines().skip(1) {
         let cells: Vec<&str> = l.split(',').collect();
         assert_eq!(cells.len(), header.len(), "{l}");
-        let peak: f64 = cells[header.len() - 5].parse().unwrap();
+        let peak: f64 = cells[header.len() - 6].parse().unwrap();
         assert!(peak > 1e-3 && peak < 0.1, "peak tip deflection {peak} m");
-        // 0.2 s is too short for the joint to settle, and the run completes.
-        assert_eq!(cells[header.len() - 3], "");
+        // 0.2 s is too short for the joint to settle, and the run completes; the paper's
+        // capture has no stops: no impacts.
+        assert_eq!(cells[header.len() - 4], "");
+        assert_eq!(cells[header.len() - 2], "0");
         assert_eq!(cells[header.len() - 1], "");
     }
     std::fs::remove_dir_all(&dir).unwrap();

@@ -96,7 +96,7 @@ struct Point {
 /// The simulation cells of a row (`--simulate`): the library's numbers, and the
 /// failure's reason.
 struct SimulationCells {
-    values: [Option<f64>; 4],
+    values: [Option<f64>; 5],
     failure: Option<String>,
 }
 

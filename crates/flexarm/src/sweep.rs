@@ -42,14 +42,16 @@ pub const OUTCOME_COLUMNS: [&str; 12] = [
     "angular_momentum_after",
 ];
 
-/// The columns of a simulated point: the first four in the order of
+/// The columns of a simulated point: the first five in the order of
 /// [`simulation_values`] (peak tip deflection m, peak root moment N m, settle time s,
-/// final joint angle rad), then the failure's reason (text, empty without a failure).
-pub const SIMULATION_COLUMNS: [&str; 5] = [
+/// final joint angle rad, the number of impacts on stops, walls and the object), then the
+/// failure's reason (text, empty without a failure).
+pub const SIMULATION_COLUMNS: [&str; 6] = [
     "peak_tip_deflection",
     "peak_root_moment",
     "settle_time",
     "final_joint_angle",
+    "impacts",
     "simulation_failure",
 ];
 
@@ -58,14 +60,15 @@ pub fn outcome_values(o: &Outcome) -> [f64; 12] {
     o.quantities().map(|(_, value)| value)
 }
 
-/// The numeric values of the first four [`SIMULATION_COLUMNS`] of a simulation (units
+/// The numeric values of the first five [`SIMULATION_COLUMNS`] of a simulation (units
 /// there); the settle time is `None` when the arm did not settle.
-pub fn simulation_values(s: &Summary) -> [Option<f64>; 4] {
+pub fn simulation_values(s: &Summary) -> [Option<f64>; 5] {
     [
         Some(s.peak_tip_deflection),
         Some(s.peak_root_moment),
         s.settle_time,
         Some(s.final_joint_angle),
+        Some(s.impacts.len() as f64),
     ]
 }
 

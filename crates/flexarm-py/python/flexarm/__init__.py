@@ -150,7 +150,8 @@ def sweep(
     arrays, one row per point: ``point``, the swept keys, ``continuous_*``,
     ``fe_elements``, ``fe_*`` and with ``simulate`` ``peak_tip_deflection``,
     ``peak_root_moment``, ``settle_time`` (NaN unless the joint ends stuck),
-    ``final_joint_angle`` and ``simulation_failure`` (None or the reason). Every point
+    ``final_joint_angle``, ``impacts`` (their number) and ``simulation_failure`` (None
+    or the reason). Every point
     is validated first (:class:`ScenarioError` naming the point and the key). Points
     run on ``threads`` threads (all cores by default), GIL released; ``progress`` is
     called with (points done, points); Ctrl-C stops the sweep (``KeyboardInterrupt``).

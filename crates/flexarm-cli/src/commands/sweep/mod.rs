@@ -46,8 +46,8 @@
 //!   `angular_momentum_after` (kg m²/s); `fe_elements`; `fe_<q>` for the same 12; and with
 //!   `--simulate` `peak_tip_deflection` (m), `peak_root_moment` (N m) (the
 //!   continuous-time extremes of summary.json), `settle_time` (s, empty unless the joint
-//!   ends the run stuck), `final_joint_angle` (rad) and
-//!   `simulation_failure` (empty, or the reason the integration stopped, in double
+//!   ends the run stuck), `final_joint_angle` (rad), `impacts` (the number of impacts on
+//!   stops, walls and the object) and `simulation_failure` (empty, or the reason the integration stopped, in double
 //!   quotes). Numbers are in Rust's shortest round-trip form (`{}` of the f64, with an
 //!   exponent outside [1e-4, 1e15)), so they read back bit for bit.
 //! * `sweep-<OUTPUT>-vs-<KEY>.png` and `.svg` for each `--plot OUTPUT:KEY`: the column

@@ -10,7 +10,7 @@ pub use flexarm::sweep::{OUTCOME_COLUMNS, SIMULATION_COLUMNS, number};
 
 /// Units of the output columns (prefix `continuous_`/`fe_` removed; `_x`/`_y`,
 /// `_before`/`_after` matched by prefix).
-const OUTPUT_UNITS: [(&str, &str); 11] = [
+const OUTPUT_UNITS: [(&str, &str); 12] = [
     ("joint_rate", "rad/s"),
     ("tip_rate", "m/s"),
     ("object_velocity", "m/s"),
@@ -22,11 +22,12 @@ const OUTPUT_UNITS: [(&str, &str); 11] = [
     ("peak_root_moment", "N m"),
     ("settle_time", "s"),
     ("final_joint_angle", "rad"),
+    ("impacts", "–"),
 ];
 
 /// Units of the numeric scenario keys (an array element's index removed), as in the
 /// key table of `flexarm::scenario`.
-const KEY_UNITS: [(&str, &str); 35] = [
+const KEY_UNITS: [(&str, &str); 37] = [
     ("arm.length", "m"),
     ("arm.linear_density", "kg/m"),
     ("arm.youngs_modulus", "Pa"),
@@ -34,7 +35,9 @@ const KEY_UNITS: [(&str, &str); 35] = [
     ("arm.area", "m²"),
     ("arm.hub_inertia", "kg m²"),
     ("arm.tip_mass", "kg"),
+    ("arm.face_half_width", "m"),
     ("object.mass", "kg"),
+    ("object.radius", "m"),
     ("object.velocity", "m/s"),
     ("pre_impact.joint_angle", "rad"),
     ("pre_impact.joint_rate", "rad/s"),
@@ -122,6 +125,9 @@ fn output_meaning(name: &str) -> Option<String> {
             "time of the last stick when the joint ends the run stuck (empty otherwise)".into()
         }
         "final_joint_angle" => "joint angle q1 at the end of the finite motion".into(),
+        "impacts" => {
+            "number of impacts on the joint stops, the wall and the object during the finite motion (summary.json's impacts)".into()
+        }
         "simulation_failure" => {
             "empty, or why the integration of this point stopped early (text)".into()
         }
@@ -201,15 +207,15 @@ pub fn outcome_cells(o: &Outcome) -> [String; 12] {
     outcome_values(o).map(number)
 }
 
-/// The five cells of a simulation.
-pub fn simulation_cells(s: &Summary) -> [String; 5] {
-    let [a, b, c, d] = simulation_values(s).map(|v| v.map(number).unwrap_or_default());
+/// The six cells of a simulation.
+pub fn simulation_cells(s: &Summary) -> [String; 6] {
+    let [a, b, c, d, e] = simulation_values(s).map(|v| v.map(number).unwrap_or_default());
     let failure = s
         .failure
         .as_ref()
         .map(|f| quoted(&f.reason))
         .unwrap_or_default();
-    [a, b, c, d, failure]
+    [a, b, c, d, e, failure]
 }
 
 /// Splits a CSV line (without its newline) into fields, undoing the quoting of
