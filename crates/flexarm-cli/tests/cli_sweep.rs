@@ -508,6 +508,12 @@ fn bad_input_exits_2_with_one_line() {
             "--set was object.mass=[0.25,0.625,1]",
         ],
     );
+    // A long axis is shown by its first three values, its last and its count (compared
+    // in full: a change inside it is still a different sweep).
+    fails(
+        &sweep_args(&sc, &out, &["--set", "object.mass=0.25:1:1000"]),
+        &["now object.mass=[0.25,0.25075075075075076,0.2515015015015015,…,1] (1000 values)"],
+    );
     fails(
         &sweep_args(
             &sc,

@@ -247,35 +247,58 @@ impl Definition {
     /// The differences that make two outputs parts of different sweeps (all but the shard).
     fn grid_differences(&self, stored: &Definition) -> Vec<String> {
         let mut d = Vec::new();
-        let mut differ = |what: &str, was: String, now: String| {
-            if was != now {
-                d.push(format!("{what} was {was}, now {now}"));
-            }
+        let differ = |what: &str, was: String, now: String| {
+            (was != now).then(|| format!("{what} was {was}, now {now}"))
         };
-        differ("format", stored.format.to_string(), self.format.to_string());
-        differ(
+        d.extend(differ(
+            "format",
+            stored.format.to_string(),
+            self.format.to_string(),
+        ));
+        d.extend(differ(
             "the scenario's contents (FNV-1a hash)",
             stored.scenario_fnv1a64.clone(),
             self.scenario_fnv1a64.clone(),
-        );
+        ));
         let axes = |set: &[AxisRecord]| {
             set.iter()
                 .map(|a| format!("{}=[{}]", a.key, a.values.join(",")))
                 .collect::<Vec<_>>()
                 .join(" ")
         };
-        differ("--set", axes(&stored.set), axes(&self.set));
-        differ(
+        // Compared in full, shown in short: an axis of more than six values by its first
+        // three, its last and its count (a 1000-point axis would fill the terminal).
+        let shown = |set: &[AxisRecord]| {
+            set.iter()
+                .map(|a| match a.values.as_slice() {
+                    [a0, a1, a2, .., last] if a.values.len() > 6 => format!(
+                        "{}=[{a0},{a1},{a2},…,{last}] ({} values)",
+                        a.key,
+                        a.values.len()
+                    ),
+                    v => format!("{}=[{}]", a.key, v.join(",")),
+                })
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        if axes(&stored.set) != axes(&self.set) {
+            d.push(format!(
+                "--set was {}, now {}",
+                shown(&stored.set),
+                shown(&self.set)
+            ));
+        }
+        d.extend(differ(
             "--simulate",
             stored.simulate.to_string(),
             self.simulate.to_string(),
-        );
+        ));
         let elements = |e: Option<usize>| e.map_or("none".into(), |n| n.to_string());
-        differ(
+        d.extend(differ(
             "--elements",
             elements(stored.elements),
             elements(self.elements),
-        );
+        ));
         d
     }
 
