@@ -391,3 +391,95 @@ fn bad_input_names_the_key() {
         assert_eq!(e.key, key, "{e}");
     }
 }
+
+#[test]
+fn random_re_contact_runs_close_their_balances_and_never_pass_the_face() {
+    // Random arms turning into a free object (mass, restitution, face, motor torque,
+    // damping, joint friction, tangential law), a short motion each: the run completes,
+    // no impact gains energy, the object never passes through the face (no penetration
+    // warning), and the balances close to the integrator's tolerance.
+    let mut rng = common::Rng::new(0x5eed_0b1ec7);
+    for case in 0..32 {
+        let mass = 10f64.powf(rng.uniform(-1.5, 0.7));
+        let e = rng.uniform(0.0, 1.0);
+        let width = rng.uniform(0.005, 0.05);
+        let torque = rng.uniform(-0.5, 2.0);
+        let rate = rng.uniform(0.3, 2.0);
+        let tangential = rng.pick(&[
+            "\"frictionless\"",
+            "\"stick\"",
+            "\"coulomb\"\nfriction_coefficient = 0.3",
+        ]);
+        let friction = if rng.uniform(0.0, 1.0) < 0.5 {
+            "[friction]\ncoulomb_torque = 0.02\nviscous = 0.01\n"
+        } else {
+            ""
+        };
+        let text = format!(
+            r#"
+[arm]
+length = 0.725
+linear_density = 0.874
+youngs_modulus = 6.5e10
+area_moment = 2.67e-10
+hub_inertia = 0.05
+tip_mass = 0.55
+face_half_width = {width}
+
+[object]
+mass = {mass}
+velocity = [0.0, 0.0]
+
+[pre_impact]
+joint_rate = {rate}
+
+[event]
+type = "collision"
+restitution = {e}
+tangential = {tangential}
+
+[discretization]
+elements = 3
+
+[simulation]
+duration = 0.25
+integrator = "dop853"
+rtol = 1e-10
+atol = 1e-12
+
+[control]
+torque = {torque}
+
+[damping]
+mass_coefficient = 0.2
+stiffness_coefficient = 2e-5
+
+{friction}"#
+        );
+        let r = run(&text);
+        let s = &r.summary;
+        let what = format!("case {case}: m {mass} e {e} b {width} τ {torque} {tangential}");
+        assert!(s.failure.is_none(), "{what}: {:?}", s.failure);
+        // (An object the turning arm meets off its face goes by it: a warning, and physics.)
+        assert!(
+            s.warnings.iter().all(|w| w.contains("passes beside")),
+            "{what}: {:?}",
+            s.warnings
+        );
+        let scale = s.initial_energy.abs().max(s.final_energy.abs());
+        for i in &s.impacts {
+            assert!(i.energy_lost >= -1e-12 * scale, "{what}: {i:?}");
+        }
+        assert!(
+            s.energy_balance_error < 1e-7,
+            "{what}: {}",
+            s.energy_balance_error
+        );
+        assert!(
+            s.momentum_balance_error < 1e-7,
+            "{what}: {}",
+            s.momentum_balance_error
+        );
+        eprintln!("{what}: {} impacts", s.impacts.len());
+    }
+}
