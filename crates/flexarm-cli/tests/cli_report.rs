@@ -24,7 +24,7 @@ const CHROMIUM_TIMEOUT: Duration = Duration::from_secs(90);
 const WINDOW: (u32, u32) = (1280, 2400);
 
 /// The section ids, in order.
-const SECTIONS: [&str; 10] = [
+const SECTIONS: [&str; 11] = [
     "about",
     "parameters",
     "table-1",
@@ -35,6 +35,7 @@ const SECTIONS: [&str; 10] = [
     "diagnostics",
     "model-choice",
     "sub-impacts",
+    "recontact",
 ];
 
 /// A fresh scratch directory for this test process.
@@ -319,9 +320,12 @@ fn the_finite_motion_converges_in_n_for_every_initial_state() {
     );
     assert!(m.contains("Relative to N = 20, N = 10 differs"));
     // The integrators: the paper scenario's runs and the linear mesh study by the exact
-    // propagator (integrator = "auto"), the stiffened mesh study, the nonlinear models of
-    // Section 9 and the wall strike of Section 10 by RADAU5.
-    let used = "the exact propagator in Sections 6, 7, 8 and 9, RADAU5 in Sections 7, 9 and 10";
+    // propagator (integrator = "auto"), and the wall strike of Section 10 too (its held
+    // phases on RADAU5), the stiffened mesh study and the nonlinear models of Section 9 by
+    // RADAU5, the paper model of Section 9 and the re-contact of Section 11 by the DOP853
+    // their scenarios name.
+    let used = "the exact propagator in Sections 6, 7, 8, 9 and 10, RADAU5 in Sections 7 and \
+                9, DOP853 in Sections 9 and 11";
     assert!(section(html, "about").contains(used));
     assert!(section(html, "parameters").contains(used));
 }
@@ -377,7 +381,9 @@ fn the_wall_strike_rebounds_in_trains_of_sub_impacts_on_every_mesh() {
     let html = &report().html;
     let w = section(html, "sub-impacts");
     assert!(w.contains("<h2>10. Sub-impacts: the tip strikes a wall</h2>"));
-    assert!(w.contains("scenarios/wall-strike.toml") && w.contains("RADAU5"));
+    assert!(
+        w.contains("scenarios/wall-strike.toml") && w.contains("EXACT (its held phases on RADAU5)")
+    );
     assert!(section(html, "about").contains("scenarios/wall-strike.toml"));
     // --quick: N = 10 and 20, one row each: N, impacts, trains, Σ Λn, its change, energy
     // dissipated, first impact's time and impulse, first held, last impact, the two balance
@@ -456,6 +462,83 @@ fn the_wall_strike_rebounds_in_trains_of_sub_impacts_on_every_mesh() {
     // The interpretation, from the numbers.
     assert!(w.contains("The first impact comes at t = "));
     assert!(w.contains("sub-impacts"));
+}
+
+#[test]
+fn the_struck_ball_returns_onto_the_face_on_every_mesh() {
+    let html = &report().html;
+    let c = section(html, "recontact");
+    assert!(c.contains("<h2>11. Re-contact: the object struck again</h2>"));
+    assert!(c.contains("scenarios/recontact.toml") && c.contains("DOP853"));
+    assert!(section(html, "about").contains("scenarios/recontact.toml"));
+    let value = |cell: &str| -> f64 {
+        cell.parse()
+            .unwrap_or_else(|_| panic!("{cell} is not a number"))
+    };
+    // The cells after the labels: impacts, held, Σ Λn (its change, `at` = 1), energy
+    // dissipated, first re-contact's time and impulse, last impact, the ball at the end,
+    // its gap, the two balance errors, the steps.
+    let check = |row: &[&str], at: usize| {
+        let impacts: usize = row[0].parse().unwrap_or_else(|_| panic!("{row:?}"));
+        let held: usize = row[1].parse().unwrap_or_else(|_| panic!("{row:?}"));
+        assert!(impacts >= 1 && held <= impacts, "{row:?}");
+        let total = value(row[2]);
+        let row = &row[at..];
+        let (dissipated, first, impulse, last) =
+            (value(row[3]), value(row[4]), value(row[5]), value(row[6]));
+        assert!(total > 0.0 && dissipated > 0.0, "{row:?}");
+        assert!(impulse > 0.0 && impulse <= total, "{row:?}");
+        if impacts > 1 {
+            assert!(total > impulse, "{row:?}");
+        }
+        assert!(0.0 < first && first <= last && last < 0.3, "{row:?}");
+        // Free at the end (ahead of the face), or held from a time after the first impact.
+        match row[7].strip_prefix("held from ") {
+            Some(t) => {
+                let t = value(t.trim_end_matches(" s"));
+                assert!(first <= t && t < 0.3, "{row:?}");
+            }
+            None => {
+                assert_eq!(row[7], "free", "{row:?}");
+                assert!(value(row[8]) > 0.0, "{row:?}");
+            }
+        }
+        // The balances close across the impacts.
+        assert!(value(row[9]) < 1e-6 && value(row[10]) < 1e-6, "{row:?}");
+        let steps: u64 = row[11].parse().unwrap_or_else(|_| panic!("{row:?}"));
+        assert!(steps > 0, "{row:?}");
+    };
+    // --quick: N = 10, one row: N, then the cells with the change against the previous N.
+    let rows = table_rows(c);
+    let counts: Vec<&str> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(counts, ["10"]);
+    for row in &rows {
+        assert_eq!(row.len(), 14, "{row:?}");
+        check(&row[1..], 1);
+        let impacts: usize = row[1].parse().unwrap();
+        assert!(impacts > 10, "a train of re-contacts: {row:?}");
+    }
+    assert_eq!(rows[0][4], "–");
+    // The variant with e = 0.3 on N = 10: e, N, then the cells without the change.
+    let start = c
+        .find("<h3>With restitution e = 0.3</h3>")
+        .expect("the variant's table");
+    let variant = table_rows(&c[start..]);
+    assert_eq!(variant.len(), 1);
+    assert_eq!((variant[0][0], variant[0][1]), ("0.3", "10"));
+    assert_eq!(variant[0].len(), 14, "{:?}", variant[0]);
+    check(&variant[0][2..], 0);
+    // The impact train.
+    let at = c
+        .find("<figure id=\"fig-recontact-train\">")
+        .expect("the impact train");
+    let fig = &c[at..at + c[at..].find("</figure>").unwrap()];
+    assert!(fig.contains("<svg ") && fig.contains("normal impulse Λₙ (N s)"));
+    assert!(fig.contains("N = 10, e = 0: held (plastic)") && fig.contains("N = 10, e = 0.3"));
+    // The interpretation, from the numbers.
+    assert!(c.contains("The ball returns onto the face "));
+    assert!(c.contains("The first re-contact comes "));
+    assert!(c.contains("With e = 0.3 the ball"));
 }
 
 #[test]

@@ -653,7 +653,9 @@ fn a_wall_strike_lists_its_sub_impacts_and_plots_the_gap() {
     // The shipped scenario: trains of sub-impacts on a wall, each ended by a plastic one.
     let (dir, out_dir, out) = simulate_shipped("wall-strike");
     let s = read_summary(&out_dir);
-    assert_eq!(s["integrator"], "radau5");
+    // (`auto`: the exact propagator, the held phases on RADAU5.)
+    assert_eq!(s["integrator"], "exact");
+    assert!(number(&s, "radau5_phases") >= 1.0, "{s}");
     let impacts = s["impacts"].as_array().expect("a list");
     assert!(impacts.len() > 10, "{s}");
     let mut held = 0;

@@ -370,8 +370,10 @@ fn bad_input_names_the_key() {
             strike("dop853", "restitution = 0.3").replace("type = \"collision\"", "type = \"capture\"").replace("restitution = 0.3", ""),
             "arm.face_half_width",
         ),
+        // The exact propagator serves re-contact for `linear` only.
         (
-            strike("exact", "restitution = 0.3").replace("rtol = 1e-10\natol = 1e-12\n", ""),
+            strike("exact", "restitution = 0.3")
+                .replace("[simulation]", "[simulation]\nmodel = \"paper\""),
             "simulation.integrator",
         ),
         (

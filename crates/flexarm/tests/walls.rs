@@ -299,8 +299,10 @@ fn bad_walls_are_refused_by_key() {
                 .replace("point = [0.0, 0.01]", "point = [0.5, 0.0]"),
             "stop[0].point",
         ),
+        // The exact propagator serves walls for `linear` only.
         (
-            base.replace("integrator = \"dop853\"", "integrator = \"exact\""),
+            base.replace("integrator = \"dop853\"", "integrator = \"exact\"")
+                .replace("model = \"linear\"", "model = \"paper\""),
             "simulation.integrator",
         ),
         (
@@ -366,7 +368,8 @@ fn a_fixed_object_struck_by_the_tip_becomes_a_wall_for_the_finite_motion() {
     assert!(wall.normal[0].abs() < 1e-15 && (wall.normal[1] + 1.0).abs() < 1e-15);
     let r = simulate(&s.problem, s.elements, &s.motion, &mut |_| {}).unwrap();
     let summary = &r.summary;
-    assert_eq!(summary.integrator, "radau5");
+    // (`auto` takes the exact propagator for `linear`, its held phases on RADAU5.)
+    assert_eq!(summary.integrator, "exact");
     assert!(summary.failure.is_none(), "{:?}", summary.failure);
     assert!(!summary.impacts.is_empty());
     assert!(
@@ -384,7 +387,7 @@ fn a_fixed_object_struck_by_the_tip_becomes_a_wall_for_the_finite_motion() {
         })
         .fold(f64::INFINITY, f64::min);
     assert!(deepest > -1e-9, "{deepest}");
-    // With its own wall as well: refused (one wall per scenario); exact: refused.
+    // With its own wall as well: refused (one wall per scenario); exact: served.
     let both = format!(
         "{text}\n[[stop]]\nkind = \"wall\"\npoint = [0.0, -0.5]\nnormal = [0.0, 1.0]\nrestitution = 0.5\n"
     );
@@ -393,11 +396,14 @@ fn a_fixed_object_struck_by_the_tip_becomes_a_wall_for_the_finite_motion() {
         .to_string();
     assert!(err.contains("stop.kind") && err.contains("fixed"), "{err}");
     let exact = text.replace("integrator = \"auto\"", "integrator = \"exact\"");
-    let err = Scenario::from_toml_str(&exact, "t.toml")
+    let s = Scenario::from_toml_str(&exact, "t.toml").expect("exact serves the wall");
+    assert_eq!(
+        s.motion.propagation(),
+        Ok(flexarm::dynamics::Propagation::Exact)
+    );
+    let paper = exact.replace("model = \"linear\"", "model = \"paper\"");
+    let err = Scenario::from_toml_str(&paper, "t.toml")
         .unwrap_err()
         .to_string();
-    assert!(
-        err.contains("simulation.integrator") && err.contains("wall"),
-        "{err}"
-    );
+    assert!(err.contains("simulation.integrator"), "{err}");
 }

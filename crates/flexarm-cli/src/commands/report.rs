@@ -21,14 +21,19 @@
 //! 9. the three kinetic-energy models, and the Kane–Ryan–Banerjee spin-up;
 //! 10. the sub-impacts of a tip striking a wall (`scenarios/wall-strike.toml`, the first
 //!     [`compute::WALL_DURATION`] s on 10 to 80 elements): the impact trains, the gap,
-//!     and their convergence in N.
+//!     and their convergence in N;
+//! 11. the re-contact of a struck ball with the end effector's face
+//!     (`scenarios/recontact.toml`, the first [`compute::RECONTACT_DURATION`] s on
+//!     [`compute::RECONTACT_COUNTS`] elements with the scenario's integrator, and a
+//!     variant with restitution [`compute::RECONTACT_RESTITUTION`]): the impacts on the
+//!     ball, their train, and what converges in N.
 //!
 //! The figures are inline SVG from [`crate::plot::render_svg`]; the style sheet is
 //! inline, a content-security policy forbids any network load, and a few lines of
 //! script check after layout that every figure drew something (the headless-browser
 //! test reads the result). `--quick` shortens the paper-scenario simulations to
-//! [`compute::QUICK_DURATION`] s, the mesh study to N ≤ 20 and the wall strike to
-//! N ≤ 20.
+//! [`compute::QUICK_DURATION`] s, the mesh study to N ≤ 20, the wall strike to
+//! N ≤ 20 and the re-contact to N = 10.
 //!
 //! [`Scenario::paper`]: flexarm::scenario::Scenario::paper
 
@@ -88,6 +93,7 @@ fn render(r: &compute::Results, version: &str, date: &str) -> Result<String> {
     body.push_str(&sections::diagnostics(r)?);
     body.push_str(&sections::model_choice(r)?);
     body.push_str(&sections::sub_impacts(r)?);
+    body.push_str(&sections::recontact(r)?);
     body.push_str(&sections::footer(r, version));
     Ok(html::page(
         "flexarm: impulsive dynamics of a flexible arm (Kövecses & Cleghorn 2004), reproduction report",

@@ -88,6 +88,10 @@
 //! DOP853 at rtol 1e-10 and 1e-13 agree on the first three impact times to 1e-10 s, then
 //! part by 1e-9 s at the fourth (a grazing one, 1.5e-3 N s) and about tenfold more at each
 //! impact after it; DOP853 and RADAU5 agree on the first four to 5e-9 s.
+//! `tests/exact_contacts.rs`: the exact propagation (`linear`, held phases on RADAU5)
+//! against DOP853 at rtol 1e-12 on `scenarios/recontact.toml`, 0.1 s: the same 34 impacts,
+//! the first three at the same times to 3e-11 s (the held phases' RADAU5 error), energy
+//! balance 1.5e-10; with e = 0.3 over 0.3 s the same two rebounds.
 
 use super::equations::ArmEquations;
 use super::settings::ObjectContact;

@@ -359,7 +359,10 @@ impl FiniteMotion {
     /// Why the exact propagator cannot compute this motion (None: it can). The equations are
     /// piecewise linear time-invariant — and so solvable in closed form between joint-mode
     /// switches — for the `linear` model with any friction, damping and constant or PD
-    /// control, and a free hub.
+    /// control, and a free hub. A wall and re-contact with the free object are served too:
+    /// their gaps are located in closed form in the free phases (`dynamics/exact/contacts.rs`),
+    /// and the driver hands the phases with the end effector held on its partner (not LTI:
+    /// a configuration-dependent constraint) to RADAU5 ([`crate::dynamics::simulate`]).
     pub fn exact_unsupported(&self) -> Option<String> {
         if self.settings.model != Model::Linear {
             return Some(format!(
@@ -370,16 +373,6 @@ impl FiniteMotion {
         if self.hub != HubMotion::Free {
             return Some(
                 "a prescribed hub motion ([hub] spin-up) is not piecewise polynomial; use an explicit integrator".into(),
-            );
-        }
-        if self.wall.is_some() {
-            return Some(
-                "a wall ([[stop]] kind = \"wall\"): its gap is not linear in the hub angle and the tip held on it is a configuration-dependent constraint; use an integrator (dop853, radau5)".into(),
-            );
-        }
-        if self.object_contact.is_some_and(|c| c.active()) {
-            return Some(
-                "re-contact with the free object (arm.face_half_width > 0): its gap is not linear in the hub angle and the object held on the face is a configuration-dependent constraint; use an integrator (dop853, radau5), or face_half_width = 0".into(),
             );
         }
         None

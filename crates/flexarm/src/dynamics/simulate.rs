@@ -37,6 +37,18 @@
 //! g₈ = g + c on the object's gap to the end effector's face (falling: an impact with the
 //! event's contact law, its energy loss booked in W; the pair's impulse is internal) and,
 //! while the object is held on the face, g₉ = λ (falling: the face would pull).
+//!
+//! Held contacts under the exact propagation: a phase with the tip held on the wall or the
+//! object held on the face is not linear time-invariant (the constraint depends on the
+//! configuration), so with `integrator = "exact"` (or `auto` resolved to it) the driver runs
+//! it on RADAU5 ([`Radau5Propagator`], the scenario's rtol/atol) and returns to the
+//! [`ExactPropagator`] at the release event (g₇, g₉); the free phases locate the gaps g₆,
+//! g₈ in closed form (`dynamics/exact/contacts.rs`). The state machine is the same: at
+//! every restart the driver picks the propagator for the new phase (`held_on_radau5`) and
+//! keeps the other one (its decompositions, RADAU5's step size) for the next switch; the
+//! summary reports `integrator = "exact"`, the phases run on RADAU5 (`radau5_phases`) and
+//! both propagators' work counters summed. With a modal truncation the state handed back
+//! to the exact propagator is projected again (its loss booked as at every phase start).
 
 use super::cable::{CableEquations, CableError, CableOptions};
 use super::equations::{ArmEquations, Hub, HubResult, Model};
@@ -402,7 +414,8 @@ pub struct Summary {
     pub elements: usize,
     /// Tip mass during the motion, kg.
     pub tip_mass: f64,
-    /// Accepted steps (the integrators; 0 for the exact propagator).
+    /// Accepted steps (the integrators; 0 for the exact propagator, but for the steps of
+    /// its held-contact phases on RADAU5).
     pub accepted_steps: u64,
     /// Rejected steps (the integrators).
     pub rejected_steps: u64,
@@ -418,6 +431,9 @@ pub struct Summary {
     pub phases: u64,
     /// Located events (joint-mode switches and hub-law switches).
     pub events: u64,
+    /// Phases that the exact propagation handed to RADAU5: those with the tip held on the
+    /// wall or the object held on the face (0 for the other methods).
+    pub radau5_phases: u64,
     /// Flexible modes the exact propagator kept per joint mode (None: all of them; see
     /// `[simulation] modes`).
     pub modes: Option<usize>,
@@ -562,7 +578,7 @@ pub(crate) struct ArmSystem {
     pub(crate) on_wall: bool,
     /// c of the wall's event function g + c, set where the tip leaves the wall
     /// ([`ArmSystem::rebase_wall_event`]).
-    wall_offset: f64,
+    pub(crate) wall_offset: f64,
     /// The same for the joint stops' gaps (upper, lower; [`ArmSystem::rebase_stop_events`]).
     stop_offset: [f64; 2],
     /// The free object as a contact partner (re-contact on; its centre and velocity are
@@ -570,7 +586,7 @@ pub(crate) struct ArmSystem {
     /// event function, and whether it has passed beside the face (no longer checked).
     pub(crate) object: Option<ObjectContact>,
     pub(crate) on_object: bool,
-    object_offset: f64,
+    pub(crate) object_offset: f64,
     pub(crate) object_gone: bool,
     /// The held object's acceleration c̈ = λ n/m, m/s² (0 in flight).
     object_acc: [f64; 2],
@@ -1382,7 +1398,26 @@ pub fn simulate(
         SimulationError::Unsupported(format!("integrator = \"exact\": {reason}"))
     })?;
     let clock_start = Instant::now();
+    let radau5_options = Radau5Options {
+        max_step: settings.max_step,
+        max_steps: settings.max_steps,
+        atol_vec: Some(state_tolerances(&sys, settings.atol, y.len())),
+        ..Radau5Options::new(settings.rtol, settings.atol)
+    };
+    // The exact propagation hands the phases with a held contact to RADAU5 ("Held contacts
+    // under the exact propagation" in the module docs): `held_on_radau5` says which one is
+    // running, `spare` keeps the other between its phases.
+    let mut held_on_radau5 = propagation == Propagation::Exact && holds_contact(&sys);
+    let mut spare: Option<Box<dyn Propagator>> = None;
+    let mut radau5_phases = u64::from(held_on_radau5);
     let mut propagator: Box<dyn Propagator> = match propagation {
+        Propagation::Exact if held_on_radau5 => Box::new(Radau5Propagator::new(
+            radau5_options.clone(),
+            &mut sys,
+            0.0,
+            &y,
+            settings.duration,
+        )?),
         Propagation::Explicit(method) => {
             let options = Options {
                 max_step: settings.max_step,
@@ -1396,12 +1431,7 @@ pub fn simulate(
             Box::new(Stepper::new(options, &mut sys, 0.0, &y, settings.duration)?)
         }
         Propagation::Radau5 => Box::new(Radau5Propagator::new(
-            Radau5Options {
-                max_step: settings.max_step,
-                max_steps: settings.max_steps,
-                atol_vec: Some(state_tolerances(&sys, settings.atol, y.len())),
-                ..Radau5Options::new(settings.rtol, settings.atol)
-            },
+            radau5_options.clone(),
             &mut sys,
             0.0,
             &y,
@@ -1476,9 +1506,8 @@ pub fn simulate(
         let mut states = raw_y.chunks_exact(dim);
         // What a truncation dropped (booked at the phase start, before these samples)
         // counts as removed from E(0) and H(0) in the balances.
-        let (lost_e, lost_h) = propagator
-            .truncation()
-            .map_or((0.0, 0.0), |(_, e, h)| (e, h));
+        let (lost_e, lost_h) =
+            truncation_of(&*propagator, &spare).map_or((0.0, 0.0), |(_, e, h)| (e, h));
         for &(t, o) in &raw {
             let o = match o {
                 Some(o) => o,
@@ -1545,7 +1574,7 @@ pub fn simulate(
                 IntegrateError::TooManySteps { .. }
             ))
         );
-        if over_budget && propagation != Propagation::Exact {
+        if over_budget && (propagation != Propagation::Exact || held_on_radau5) {
             failure = Some(Failure {
                 time: propagator.time(),
                 reason: format!(
@@ -1682,12 +1711,46 @@ pub fn simulate(
                 } else {
                     None
                 };
-                if let Err(e) = propagator.restart(&mut sys, time, &ye) {
-                    failure = Some(Failure {
-                        time,
-                        reason: e.to_string(),
-                    });
-                    break;
+                // Under the exact propagation a held contact runs on RADAU5, a free phase on
+                // the exact propagator: switch where that changes.
+                let want_radau5 = propagation == Propagation::Exact && holds_contact(&sys);
+                let mut fresh = false;
+                if want_radau5 != held_on_radau5 {
+                    let next = match spare.take() {
+                        Some(p) => Ok(p),
+                        None => {
+                            fresh = true;
+                            new_hybrid_propagator(
+                                want_radau5,
+                                &radau5_options,
+                                &mut sys,
+                                motion,
+                                time,
+                                &ye,
+                            )
+                        }
+                    };
+                    match next {
+                        Ok(next) => spare = Some(std::mem::replace(&mut propagator, next)),
+                        Err(e) => {
+                            failure = Some(Failure {
+                                time,
+                                reason: e.to_string(),
+                            });
+                            break;
+                        }
+                    }
+                    held_on_radau5 = want_radau5;
+                }
+                radau5_phases += u64::from(want_radau5);
+                if !fresh {
+                    if let Err(e) = propagator.restart(&mut sys, time, &ye) {
+                        failure = Some(Failure {
+                            time,
+                            reason: e.to_string(),
+                        });
+                        break;
+                    }
                 }
             }
             Err(e) => {
@@ -1728,8 +1791,11 @@ pub fn simulate(
         }
     }
     let wall = clock_start.elapsed().as_secs_f64();
-    let stats = propagator.stats();
-    let truncation = propagator.truncation();
+    let stats = match &spare {
+        Some(other) => add_stats(propagator.stats(), other.stats()),
+        None => propagator.stats(),
+    };
+    let truncation = truncation_of(&*propagator, &spare);
     let last = samples.last().copied();
     let max_abs = |f: fn(&Sample) -> f64| samples.iter().map(f).fold(0.0f64, |m, v| m.max(v.abs()));
     let e_scale = energy0
@@ -1817,6 +1883,9 @@ pub fn simulate(
     let summary = Summary {
         integrator: propagation.name(),
         tolerances: match propagation {
+            Propagation::Exact if radau5_phases > 0 => {
+                "not used by the exact propagation; rtol, atol for its held-contact phases on RADAU5 (rtol' = 0.1 rtol^(2/3), atol' = rtol' atol/rtol)"
+            }
             Propagation::Exact => "not used (exact propagation)",
             Propagation::Explicit(_) => "rtol, atol",
             Propagation::Radau5 => {
@@ -1834,6 +1903,7 @@ pub fn simulate(
         linear_solves: stats.linear_solves,
         phases: events + 1,
         events,
+        radau5_phases,
         modes: truncation.map(|t| t.0),
         truncated_energy: truncation.map_or(0.0, |t| t.1),
         truncated_momentum: truncation.map_or(0.0, |t| t.2),
@@ -1893,6 +1963,67 @@ pub fn simulate(
         warnings,
     };
     Ok(SimulationRun { samples, summary })
+}
+
+/// Whether the end effector is held on the wall or the object on the face: a phase the
+/// exact propagation hands to RADAU5.
+fn holds_contact(sys: &ArmSystem) -> bool {
+    sys.on_wall || sys.on_object
+}
+
+/// A new propagator for the exact propagation's hybrid at (t, y): RADAU5 for a held
+/// contact (`radau5`), else the exact propagator.
+fn new_hybrid_propagator(
+    radau5: bool,
+    options: &Radau5Options,
+    sys: &mut ArmSystem,
+    motion: &FiniteMotion,
+    t: f64,
+    y: &[f64],
+) -> Result<Box<dyn Propagator>, SimulationError> {
+    let settings = motion.settings;
+    Ok(if radau5 {
+        Box::new(Radau5Propagator::new(
+            options.clone(),
+            sys,
+            t,
+            y,
+            settings.duration,
+        )?)
+    } else {
+        Box::new(ExactPropagator::new(
+            sys,
+            motion,
+            1.0 / settings.sample_rate,
+            t,
+            y,
+            settings.duration,
+        )?)
+    })
+}
+
+/// The modal truncation of the exact propagator, whichever of the hybrid's two runs.
+fn truncation_of(
+    active: &dyn Propagator,
+    spare: &Option<Box<dyn Propagator>>,
+) -> Option<(usize, f64, f64)> {
+    active
+        .truncation()
+        .or_else(|| spare.as_ref().and_then(|s| s.truncation()))
+}
+
+/// The work counters of two propagators added.
+fn add_stats(a: Stats, b: Stats) -> Stats {
+    Stats {
+        accepted: a.accepted + b.accepted,
+        rejected: a.rejected + b.rejected,
+        evaluations: a.evaluations + b.evaluations,
+        steps: a.steps + b.steps,
+        event_evaluations: a.event_evaluations + b.event_evaluations,
+        jacobians: a.jacobians + b.jacobians,
+        factorizations: a.factorizations + b.factorizations,
+        linear_solves: a.linear_solves + b.linear_solves,
+    }
 }
 
 /// x to 4 significant digits, in positional notation between 1e-3 and 1e6.
@@ -2003,7 +2134,8 @@ fn reset_hub_held(
 }
 
 /// [`contact_impact`] recorded: the impact into `impacts`, a stick reset into the counts
-/// (resets, |impulse| total); a failure naming the time otherwise.
+/// (resets, |impulse| total); a failure naming the time otherwise. Ok(false) for a
+/// grazing touch (no impact).
 fn record_contact_impact(
     sys: &mut ArmSystem,
     partner: Partner,
@@ -2011,8 +2143,8 @@ fn record_contact_impact(
     y: &mut [f64],
     impacts: &mut Vec<Impact>,
     (resets, reset_total): (&mut usize, &mut f64),
-) -> Result<(), Failure> {
-    let (impact, reset) = contact_impact(sys, partner, t, y).map_err(|e| Failure {
+) -> Result<bool, Failure> {
+    let found = contact_impact(sys, partner, t, y).map_err(|e| Failure {
         time: t,
         reason: format!(
             "the impact on the {} at t = {} s: {e}",
@@ -2020,12 +2152,15 @@ fn record_contact_impact(
             sig(t)
         ),
     })?;
+    let Some((impact, reset)) = found else {
+        return Ok(false);
+    };
     impacts.push(impact);
     if let Some(i) = reset {
         *resets += 1;
         *reset_total += i.abs();
     }
-    Ok(())
+    Ok(true)
 }
 
 /// The end effector's contact partners besides the joint stops.
@@ -2105,13 +2240,16 @@ fn solve_contact(
 /// sooner than [`MIN_IMPACT_INTERVAL`] or go less far than [`walls::MIN_GAP_EXCURSION`] —
 /// the end effector is then held on the partner if the contact force is compressive
 /// ([`crate::dynamics::walls`], [`crate::dynamics::recontact`]). Returns the impact and
-/// the stick reset's impulse when the joint's rate fell into the Karnopp band.
+/// the stick reset's impulse when the joint's rate fell into the Karnopp band; None for a
+/// grazing touch, located where the end effector no longer approaches the partner (the
+/// normal relative velocity ≥ 0 at the start of contact: a dip of the gap below 0 within
+/// rounding), which is no impact: the partner's event is rebased and y is not changed.
 fn contact_impact(
     sys: &mut ArmSystem,
     partner: Partner,
     t: f64,
     y: &mut [f64],
-) -> Result<(Impact, Option<f64>), ImpulseError> {
+) -> Result<Option<(Impact, Option<f64>)>, ImpulseError> {
     let (restitution, rest_speed) = match partner {
         Partner::Wall => {
             let w = sys.wall.expect("a wall impact needs a wall");
@@ -2123,7 +2261,13 @@ fn contact_impact(
         }
     };
     sys.set_held(partner, false);
-    let (mut after, mut process, mut de) = solve_contact(sys, partner, y, restitution)?;
+    let (mut after, mut process, mut de) = match solve_contact(sys, partner, y, restitution) {
+        Err(ImpulseError::Separating { .. }) => {
+            sys.rebase_partner(partner, y);
+            return Ok(None);
+        }
+        solved => solved?,
+    };
     let speed = process.velocity[1];
     let mut plastic = speed < rest_speed;
     if !plastic {
@@ -2180,7 +2324,7 @@ fn contact_impact(
             Regime::Reversal => ImpactRegime::Reversal,
         }
     };
-    Ok((
+    Ok(Some((
         Impact {
             time: t,
             partner: partner.name(),
@@ -2190,7 +2334,7 @@ fn contact_impact(
             regime,
         },
         reset,
-    ))
+    )))
 }
 
 /// The stop side the hub rests against (its gap closed, `stops::CONTACT_GAP`), if any.

@@ -17,9 +17,10 @@
 //!
 //! (checked against central differences of g along a motion, unit test below). The
 //! driver locates an impact as the event g falling through 0 ([`WALL_EVENT`]), with the
-//! integrators' dense output and Brent's method, as every other event. The exact
-//! propagator does not serve walls: g is not linear in q1, and the tip held on the wall is
-//! a configuration-dependent constraint (`FiniteMotion::exact_unsupported` says so).
+//! integrators' dense output and Brent's method, as every other event. For the
+//! `linear` model the exact propagator locates it too, in closed form (g is not linear in
+//! q1: a safe-step march with bounds of g̈, `dynamics/exact/contacts.rs`); the tip held on
+//! the wall is a configuration-dependent constraint, a phase the driver hands to RADAU5.
 //!
 //! # The impact
 //! During the impact the configuration is frozen and every finite force drops out, so a
@@ -67,7 +68,11 @@
 //! starts each free phase at +δ, so a rebound that returns within the integrator's next
 //! step still changes its sign (found on the wall strike below, whose 13th sub-impact
 //! returned 2e-5 s later and was missed: the tip passed the wall by 5 cm). The return is
-//! located within 2δ of the wall.
+//! located within 2δ of the wall. A root located where the tip no longer approaches the
+//! wall (the impact process's normal relative velocity ≥ 0: a grazing touch whose dip
+//! below the root is within rounding — found by the exact propagator at 40 elements on the
+//! wall strike, 3.5e-10 m/s at t = 0.2387 s) is no impact: the driver rebases the event
+//! function and the motion goes on unchanged (`simulate::contact_impact`).
 //!
 //! # A fixed object is a wall
 //! A collision with a fixed object (`object.fixed = true`) leaves it as a wall at the tip
@@ -90,7 +95,12 @@
 //! flexible strike (`scenarios/wall-strike.toml`) for `linear` (DOP853, RADAU5), `paper`
 //! and `stiffened`: trains of sub-impacts ending held, released, never a missed impact
 //! (gap ≥ −1e-9 m at every sample), balances ≤ 1e-9 (DOP853) and 1e-6 (RADAU5); e = 1,
-//! μ = 0 undamped: no energy lost at any impact (1e-13 of E).
+//! μ = 0 undamped: no energy lost at any impact (1e-13 of E). `tests/exact_contacts.rs`:
+//! the exact propagation (`linear`, held phases on RADAU5) against DOP853 at rtol 1e-12 on
+//! the strike, 0.3 s: the same 48 impacts, the first four at the same times to 2e-13 s and
+//! impulses to 1e-11 relative, balances 3.7e-13 (energy) and 7.8e-15; a wall tangent to the
+//! tip's circle 1e-9 m beyond it is passed, 1e-9 m inside it struck at the closed form's
+//! time to 2e-13 s.
 
 use super::equations::{ArmEquations, Model};
 use super::settings::Wall;

@@ -17,7 +17,7 @@
 //! | `object.mass` | kg | ≥ 0 | required unless `fixed` |
 //! | `object.fixed` | – | bool: an immovable environment (no `mass`) | false |
 //! | `object.radius` | m | ≥ 0: the object is a sphere of this radius (its centre on the face's normal at the event); > 0 only with `event.tangential = "frictionless"`; only with a collision on a free object | 0 (a point) |
-//! | `arm.face_half_width` | m | ≥ 0: the end effector's flat face along the link at the tip ([`crate::dynamics::recontact`]); > 0 makes the object's later returns onto it impacts (re-contact; the FE models, no wall, a free hub; not with `integrator = "exact"`); only with a collision on a free object | 0 (a point tip: no re-contact) |
+//! | `arm.face_half_width` | m | ≥ 0: the end effector's flat face along the link at the tip ([`crate::dynamics::recontact`]); > 0 makes the object's later returns onto it impacts (re-contact; the FE models, no wall, a free hub; `integrator = "exact"` with `model = "linear"`: its held phases on RADAU5); only with a collision on a free object | 0 (a point tip: no re-contact) |
 //! | `object.velocity` | m/s, inertial | finite [x0, y0]; [0, 0] for a fixed object | required unless `fixed` ([0, 0]) |
 //! | `pre_impact.joint_angle` | rad | finite | 0 |
 //! | `pre_impact.joint_rate` | rad/s | finite; 0 with a prescribed hub motion (it starts from rest) | 0 |
@@ -37,12 +37,12 @@
 //! | `discretization.elements` | – | integer in [1, 10⁷] | 10 |
 //! | `simulation.duration` | s | > 0 | 10 |
 //! | `simulation.sample_rate` | 1/s | > 0 (≤ 10⁷ samples in all) | 500 |
-//! | `simulation.integrator` | – | "auto", "exact", "dopri5", "dop853", "radau5"; "exact" needs `model = "linear"` and a free hub ([`FiniteMotion::exact_unsupported`]) | "auto": exact where the scenario allows it, else RADAU5 |
-//! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6]; the integrators' error control (RADAU5 works with Hairer's rtol' = 0.1 rtol^(2/3)); refused with `integrator = "exact"`, unused when `auto` resolves to exact | 1e-8, 1e-10 |
+//! | `simulation.integrator` | – | "auto", "exact", "dopri5", "dop853", "radau5"; "exact" needs `model = "linear"` and a free hub ([`FiniteMotion::exact_unsupported`]); with a wall or re-contact it runs the phases with the end effector held on its partner on RADAU5 ([`crate::dynamics::simulate`]) | "auto": exact where the scenario allows it (walls and re-contact included), else RADAU5 |
+//! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6]; the integrators' error control (RADAU5 works with Hairer's rtol' = 0.1 rtol^(2/3)); refused with `integrator = "exact"` (except with a wall or re-contact: then RADAU5's in the held phases), unused when `auto` resolves to exact (but there) | 1e-8, 1e-10 |
 //! | `simulation.model` | – | "linear", "paper", "stiffened", "geometrically_exact" | "linear" |
 //! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "projected" (the finite motion converges at order ≈ 4 in N; "continuous", the paper's choice, at order 1) |
-//! | `simulation.max_step` | s | > 0; refused with `integrator = "exact"` | the whole span |
-//! | `simulation.max_steps` | – | integer in [1, 10¹²]; the integrators' step budget for the whole run (accepted and rejected steps), exceeding it stops the run with a failure naming the key; refused with `integrator = "exact"` | 10⁷ |
+//! | `simulation.max_step` | s | > 0; refused with `integrator = "exact"` (except with a wall or re-contact, as rtol) | the whole span |
+//! | `simulation.max_steps` | – | integer in [1, 10¹²]; the integrators' step budget for the whole run (accepted and rejected steps), exceeding it stops the run with a failure naming the key; refused with `integrator = "exact"` (except with a wall or re-contact, as rtol) | 10⁷ |
 //! | `simulation.modes` | – | integer in [1, 2·10⁷]; flexible modes kept by the exact propagator per joint mode (modal truncation; all of them when at least the mesh's count); refused when the scenario does not run the exact propagator | all up to 20 elements, the lowest 40 beyond |
 //! | `friction.coulomb_torque` | N m | ≥ 0 | required in `[friction]` |
 //! | `friction.static_torque` | N m | ≥ coulomb_torque | coulomb_torque |
@@ -494,7 +494,11 @@ fn no_silent_keys(
     }
     if let Some(sim) = root.section("simulation")? {
         let exact = propagation == Propagation::Exact;
-        if motion.settings.integrator == Integrator::Exact {
+        // The exact propagation runs the held contacts of a wall or the object on RADAU5,
+        // with these keys.
+        let held_contacts =
+            motion.wall.is_some() || motion.object_contact.is_some_and(|c| c.active());
+        if motion.settings.integrator == Integrator::Exact && !held_contacts {
             for key in ["rtol", "atol", "max_step", "max_steps"] {
                 if sim.has(key) {
                     return Err(sim.error(

@@ -1,11 +1,11 @@
 //! Everything the report shows, computed from the built-in paper scenario and the shipped
-//! spin-up and wall-strike scenarios; the independent pieces run in parallel on rayon's
+//! spin-up, wall-strike and re-contact scenarios; the independent pieces run in parallel on rayon's
 //! pool.
 
 use anyhow::{Context, Result, anyhow};
 use flexarm::dynamics::{FiniteMotion, InitialState, Integrator, Model, SimulationRun, simulate};
 use flexarm::impulse::convergence::{ConvergenceStudy, study};
-use flexarm::impulse::{Detachment, ImpulseProblem, Outcome, solve_continuous, solve_fe};
+use flexarm::impulse::{Contact, Detachment, ImpulseProblem, Outcome, solve_continuous, solve_fe};
 use flexarm::modes::{FeProblem, ModalBeam, Root, fe_modes, natural_frequencies};
 use flexarm::reference::TABLE_1;
 use flexarm::reference::exact::exact_fe_capture_f64;
@@ -29,6 +29,26 @@ pub const QUICK_WALL_COUNTS: usize = 2;
 /// Simulated time of the wall strike's runs, s (its last impact comes at 0.255–0.263 s on
 /// 10 to 80 elements; the arm then turns away).
 pub const WALL_DURATION: f64 = 0.3;
+
+/// The re-contact scenario (the tip strikes a free ball plastically; the ball's later
+/// returns onto the end effector's face are impacts), shipped with the project.
+pub const RECONTACT_SCENARIO: &str = include_str!("../../../../../scenarios/recontact.toml");
+
+/// Element counts of the re-contact study (with `--quick`, the first
+/// [`QUICK_RECONTACT_COUNTS`] of them). The scenario's DOP853 takes about four times the
+/// steps per doubling of N (measured at rtol = 1e-10 over 0.3 s, one core: 1.2 s at
+/// N = 10, 9 s at N = 20, 59 s at N = 40), so the report stops at N = 20.
+pub const RECONTACT_COUNTS: [usize; 2] = [10, 20];
+
+/// How many of [`RECONTACT_COUNTS`] the re-contact study runs with `--quick`.
+pub const QUICK_RECONTACT_COUNTS: usize = 1;
+
+/// Simulated time of the re-contact runs, s.
+pub const RECONTACT_DURATION: f64 = 0.3;
+
+/// The restitution of the re-contact variant (its event and its re-contacts), run on the
+/// coarsest mesh of the study.
+pub const RECONTACT_RESTITUTION: f64 = 0.3;
 
 /// The detachment model of variant (d): the paper's μ = 0.05 with the library's
 /// impulsive-Coulomb law |I_det| = μ |Λ|.
@@ -158,6 +178,22 @@ pub struct WallStudy {
     pub runs: Vec<Run>,
 }
 
+/// The re-contact scenario on successively finer meshes, and its variant with restitution
+/// [`RECONTACT_RESTITUTION`].
+pub struct RecontactStudy {
+    /// Element counts, increasing.
+    pub counts: Vec<usize>,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// One run per count, in order (the scenario's restitution).
+    pub runs: Vec<Run>,
+    /// The variant's restitution e (−).
+    pub restitution: f64,
+    /// The variant on the first count (None when the scenario's event is no collision
+    /// with a free object, or already has that restitution).
+    pub variant: Option<Run>,
+}
+
 /// The impulsive event, solved four ways.
 pub struct Events {
     /// Continuous (Eq. 26), no detachment.
@@ -202,6 +238,10 @@ pub struct Results {
     pub mesh: MeshStudy,
     /// The wall strike over [`WALL_COUNTS`].
     pub walls: WallStudy,
+    /// The re-contact scenario.
+    pub recontact_scenario: Scenario,
+    /// The re-contact study over [`RECONTACT_COUNTS`].
+    pub recontact: RecontactStudy,
     /// The spin-up benchmark: paper, stiffened and geometrically exact models.
     pub kane_runs: Vec<Run>,
     /// First cantilever frequency of the benchmark's beam, rad/s.
@@ -470,6 +510,96 @@ fn walls(s: &Scenario, quick: bool) -> Result<WallStudy> {
     })
 }
 
+/// The scenario `s` with restitution `e` at its collision and in its re-contacts (None
+/// when its event is no collision with a free object, or already has that restitution).
+fn with_restitution(s: &Scenario, e: f64) -> Option<(ImpulseProblem, FiniteMotion)> {
+    let Contact::Collision {
+        restitution,
+        tangential,
+    } = s.problem.event.contact
+    else {
+        return None;
+    };
+    let mut contact = s.motion.object_contact?;
+    // (Exact comparison: the same value read from the file is no variant.)
+    if restitution.to_bits() == e.to_bits() || !contact.active() {
+        return None;
+    }
+    let mut problem = s.problem.clone();
+    problem.event.contact = Contact::Collision {
+        restitution: e,
+        tangential,
+    };
+    contact.restitution = e;
+    let mut motion = s.motion;
+    motion.object_contact = Some(contact);
+    Some((problem, motion))
+}
+
+/// The re-contact scenario over [`RECONTACT_DURATION`] s on each of [`RECONTACT_COUNTS`]
+/// (with `--quick` the first [`QUICK_RECONTACT_COUNTS`]) with the scenario's integrator,
+/// and its variant with restitution [`RECONTACT_RESTITUTION`] on the first count, in
+/// parallel, the largest mesh first (DOP853's work grows about as N³).
+fn recontact(s: &Scenario, quick: bool) -> Result<RecontactStudy> {
+    let counts: Vec<usize> = if quick {
+        RECONTACT_COUNTS[..QUICK_RECONTACT_COUNTS].to_vec()
+    } else {
+        RECONTACT_COUNTS.to_vec()
+    };
+    let mut motion = s.motion;
+    motion.settings.duration = RECONTACT_DURATION.min(motion.settings.duration);
+    let mut jobs: Vec<(bool, Job)> = counts
+        .iter()
+        .rev()
+        .map(|&elements| {
+            (
+                false,
+                Job {
+                    label: format!("re-contact, N = {elements}"),
+                    problem: s.problem.clone(),
+                    elements,
+                    motion,
+                },
+            )
+        })
+        .collect();
+    if let (Some(&elements), Some((problem, mut variant))) =
+        (counts.first(), with_restitution(s, RECONTACT_RESTITUTION))
+    {
+        variant.settings.duration = motion.settings.duration;
+        jobs.push((
+            true,
+            Job {
+                label: format!("re-contact, e = {RECONTACT_RESTITUTION}, N = {elements}"),
+                problem,
+                elements,
+                motion: variant,
+            },
+        ));
+    }
+    let done = jobs
+        .into_par_iter()
+        .map(|(is_variant, job)| Ok((is_variant, job.run()?)))
+        .collect::<Result<Vec<_>>>()?;
+    let mut runs = Vec::new();
+    let mut variant = None;
+    for (is_variant, run) in done {
+        if is_variant {
+            variant = Some(run);
+        } else {
+            runs.push(run);
+        }
+    }
+    runs.sort_by_key(|run| run.run.summary.elements);
+    Ok(RecontactStudy {
+        counts,
+        duration: motion.settings.duration,
+        runs,
+        restitution: RECONTACT_RESTITUTION,
+        variant,
+    })
+}
+
 /// Table 1 with our FE solution and the exact one.
 fn table1(problem: &ImpulseProblem) -> Result<Vec<Table1Entry>> {
     TABLE_1
@@ -537,6 +667,8 @@ pub fn all(quick: bool) -> Result<Results> {
     let scenario = Scenario::paper();
     let kane = Scenario::from_toml_str(KANE_SCENARIO, "scenarios/kane-spin-up.toml")?;
     let wall_strike = Scenario::from_toml_str(WALL_SCENARIO, "scenarios/wall-strike.toml")?;
+    let recontact_scenario =
+        Scenario::from_toml_str(RECONTACT_SCENARIO, "scenarios/recontact.toml")?;
     let duration = if quick {
         QUICK_DURATION.min(scenario.motion.settings.duration)
     } else {
@@ -545,32 +677,43 @@ pub fn all(quick: bool) -> Result<Results> {
     let (mut jobs, nv, nm) = jobs(&scenario, &kane, duration);
     let nk = jobs.len() - nv - nm;
     jobs.extend(scan_jobs(&scenario));
-    let ((runs, (mesh, walls)), (table, (convergence, (modal, events)))) = rayon::join(
-        || {
-            rayon::join(
-                || {
-                    jobs.into_par_iter()
-                        .map(Job::run)
-                        .collect::<Result<Vec<_>>>()
-                },
-                || rayon::join(|| mesh(&scenario, quick), || walls(&wall_strike, quick)),
-            )
-        },
-        || {
-            rayon::join(
-                || table1(&scenario.problem),
-                || {
-                    rayon::join(
-                        || {
-                            study(&scenario.problem, &CONVERGENCE_COUNTS)
-                                .context("convergence study")
-                        },
-                        || rayon::join(|| modal(&scenario), || events(&scenario)),
-                    )
-                },
-            )
-        },
-    );
+    let ((runs, (mesh, (walls, recontacts))), (table, (convergence, (modal, events)))) =
+        rayon::join(
+            || {
+                rayon::join(
+                    || {
+                        jobs.into_par_iter()
+                            .map(Job::run)
+                            .collect::<Result<Vec<_>>>()
+                    },
+                    || {
+                        rayon::join(
+                            || mesh(&scenario, quick),
+                            || {
+                                rayon::join(
+                                    || walls(&wall_strike, quick),
+                                    || recontact(&recontact_scenario, quick),
+                                )
+                            },
+                        )
+                    },
+                )
+            },
+            || {
+                rayon::join(
+                    || table1(&scenario.problem),
+                    || {
+                        rayon::join(
+                            || {
+                                study(&scenario.problem, &CONVERGENCE_COUNTS)
+                                    .context("convergence study")
+                            },
+                            || rayon::join(|| modal(&scenario), || events(&scenario)),
+                        )
+                    },
+                )
+            },
+        );
     let arm = &kane.problem.arm;
     let cantilever = ModalBeam::of_arm(arm, arm.tip_mass);
     let kane_first_frequency = std::f64::consts::TAU
@@ -603,6 +746,8 @@ pub fn all(quick: bool) -> Result<Results> {
         scan,
         mesh: mesh.context("mesh study of the finite motion")?,
         walls: walls.context("wall strike")?,
+        recontact_scenario,
+        recontact: recontacts.context("re-contact")?,
         kane_runs,
         kane_first_frequency,
         compute_wall: started.elapsed().as_secs_f64(),

@@ -1,23 +1,24 @@
-//! The ten sections of the report, each a function from the [`Results`] to HTML.
+//! The eleven sections of the report, each a function from the [`Results`] to HTML.
 
 use super::compute::{
-    CONVERGENCE_COUNTS, DETACHMENT_COEFFICIENT, QUICK_DURATION, Results, Run, SCAN_DURATION,
-    SCAN_MODELS, SCAN_SPEEDS, initial_state_name,
+    CONVERGENCE_COUNTS, DETACHMENT_COEFFICIENT, QUICK_DURATION, RecontactStudy, Results, Run,
+    SCAN_DURATION, SCAN_MODELS, SCAN_SPEEDS, initial_state_name,
 };
 use super::html::{esc, figure, section, table, text_table};
 use crate::format::num;
 use crate::plot::{Chart, Scale, Series, Style};
 use anyhow::Result;
+use flexarm::dynamics::recontact::gap as recontact_gap;
 use flexarm::dynamics::stops::{Impact, ImpactRegime};
 use flexarm::dynamics::walls::{MIN_IMPACT_INTERVAL, Tip};
-use flexarm::dynamics::{InitialState, Integrator, Model, Sample, Summary};
+use flexarm::dynamics::{InitialState, Integrator, Model, ObjectContact, Sample, Summary};
 use flexarm::impulse::Outcome;
 use flexarm::impulse::convergence::order_from_three;
 use flexarm::reference::{CONTINUOUS_TIP_RATE, ROUND_OFF_ROWS, agrees_in_printed_digits};
 use std::fmt::Write as _;
 
 /// Section ids and headings, in order (the contents list and the tests use them).
-pub const SECTIONS: [(&str, &str); 10] = [
+pub const SECTIONS: [(&str, &str); 11] = [
     ("about", "1. What this is"),
     ("parameters", "2. Parameters"),
     ("table-1", "3. Table 1: the impulsive motion"),
@@ -31,6 +32,7 @@ pub const SECTIONS: [(&str, &str); 10] = [
     ("diagnostics", "8. Diagnostics: energy and momentum"),
     ("model-choice", "9. Model choice: the kinetic energy"),
     ("sub-impacts", "10. Sub-impacts: the tip strikes a wall"),
+    ("recontact", "11. Re-contact: the object struck again"),
 ];
 
 /// The number of the section with id `id` (for cross-references in the text).
@@ -132,10 +134,12 @@ pub fn header(r: &Results, version: &str, date: &str) -> String {
          this page was computed by <code>flexarm report</code> from the built-in paper \
          scenario (<code>scenarios/paper-capture.toml</code>; Section {} also from \
          <code>scenarios/kane-spin-up.toml</code>, Section {} from \
-         <code>scenarios/wall-strike.toml</code>) when the page was generated.</p>\n",
+         <code>scenarios/wall-strike.toml</code>, Section {} from \
+         <code>scenarios/recontact.toml</code>) when the page was generated.</p>\n",
         integrator_use_text(r),
         number("model-choice"),
-        number("sub-impacts")
+        number("sub-impacts"),
+        number("recontact")
     );
     if r.quick {
         let _ = writeln!(
@@ -143,7 +147,8 @@ pub fn header(r: &Results, version: &str, date: &str) -> String {
             "<p class=\"warning\">Quick mode (<code>--quick</code>): the finite-motion runs of \
              the paper scenario stop at {} s instead of {} s, so Fig. 3 and the settle times \
              do not cover the paper's 10 s (the mesh study of Section {} runs the whole {} s, \
-             on N ≤ {} elements only; the wall strike of Section {} on N ≤ {}). Run \
+             on N ≤ {} elements only; the wall strike of Section {} on N ≤ {}, the re-contact \
+             of Section {} on N ≤ {}). Run \
              <code>flexarm report</code> without <code>--quick</code> for the full \
              figures.</p>",
             short(QUICK_DURATION, 3),
@@ -152,7 +157,9 @@ pub fn header(r: &Results, version: &str, date: &str) -> String {
             short(r.mesh.duration, 3),
             r.mesh.counts.last().copied().unwrap_or(0),
             number("sub-impacts"),
-            r.walls.counts.last().copied().unwrap_or(0)
+            r.walls.counts.last().copied().unwrap_or(0),
+            number("recontact"),
+            r.recontact.counts.last().copied().unwrap_or(0)
         );
     }
     out.push_str(&section(SECTIONS[0].0, &heading(0), &body));
@@ -160,7 +167,7 @@ pub fn header(r: &Results, version: &str, date: &str) -> String {
 }
 
 /// The finite-motion runs each section shows, by section id.
-fn runs_by_section(r: &Results) -> [(&'static str, Vec<&Run>); 5] {
+fn runs_by_section(r: &Results) -> [(&'static str, Vec<&Run>); 6] {
     let mesh = r.mesh.all_runs().collect();
     let models = std::iter::once(r.default_run())
         .chain(&r.models)
@@ -172,6 +179,14 @@ fn runs_by_section(r: &Results) -> [(&'static str, Vec<&Run>); 5] {
         ("diagnostics", r.variants.iter().collect()),
         ("model-choice", models),
         ("sub-impacts", r.walls.runs.iter().collect()),
+        (
+            "recontact",
+            r.recontact
+                .runs
+                .iter()
+                .chain(&r.recontact.variant)
+                .collect(),
+        ),
     ]
 }
 
@@ -2548,7 +2563,12 @@ pub fn sub_impacts(r: &Results) -> Result<String> {
         });
     let mut methods: Vec<String> = Vec::new();
     for run in &study.runs {
-        let m = run.run.summary.integrator.to_uppercase();
+        let m = run.run.summary.integrator.to_uppercase()
+            + if run.run.summary.radau5_phases > 0 {
+                " (its held phases on RADAU5)"
+            } else {
+                ""
+            };
         if !methods.contains(&m) {
             methods.push(m);
         }
@@ -3003,6 +3023,599 @@ fn sub_impact_interpretation(stats: &[WallRun]) -> String {
     out
 }
 
+/// The object's impacts of a run (partner "object"), in time order.
+fn object_impacts(s: &Summary) -> Vec<&Impact> {
+    s.impacts.iter().filter(|i| i.partner == "object").collect()
+}
+
+/// The re-contacts of one run of the re-contact study.
+struct Recontacts<'a> {
+    /// The run.
+    run: &'a Run,
+    /// Elements.
+    elements: usize,
+    /// The impacts on the object, in time order.
+    impacts: Vec<&'a Impact>,
+    /// How many of them are plastic and hold the ball (regime "held").
+    held: usize,
+    /// Σ Λ_n, N s.
+    total: f64,
+    /// Energy dissipated in them, J.
+    dissipated: f64,
+    /// The ball's gap to the face at the last sample, m.
+    final_gap: Option<f64>,
+}
+
+/// The re-contacts of `run`, on a link of length `l` (m) with the object contact
+/// `contact`.
+fn recontacts<'a>(run: &'a Run, l: f64, contact: &ObjectContact) -> Recontacts<'a> {
+    let impacts = object_impacts(&run.run.summary);
+    Recontacts {
+        run,
+        elements: run.run.summary.elements,
+        held: impacts
+            .iter()
+            .filter(|i| i.regime == ImpactRegime::Held)
+            .count(),
+        total: impacts.iter().map(|i| i.normal_impulse).sum(),
+        dissipated: impacts.iter().map(|i| i.energy_lost).sum(),
+        final_gap: run.run.samples.last().map(|x| {
+            recontact_gap(
+                &Tip::new(l, x.joint_angle, x.tip_deflection),
+                contact,
+                x.object_position,
+            )
+        }),
+        impacts,
+    }
+}
+
+/// Where the ball is at the end of a run: "free", or "held from t s".
+fn ball_at_end(s: &Summary) -> String {
+    s.object_held_from
+        .map_or("free".into(), |t| format!("held from {} s", num(t, 6)))
+}
+
+/// The table cells of one run of the re-contact study after its labels: impacts, held,
+/// Σ Λ_n (then `change`, when given), energy dissipated, first re-contact's time and
+/// impulse, last impact, the ball at the end, its final gap, the balance errors, the
+/// steps.
+fn recontact_cells(st: &Recontacts, change: Option<String>) -> Vec<String> {
+    let sm = &st.run.run.summary;
+    let first = st.impacts.first();
+    let mut cells = vec![
+        st.impacts.len().to_string(),
+        st.held.to_string(),
+        num(st.total, 6),
+    ];
+    cells.extend(change);
+    cells.extend([
+        num(st.dissipated, 5),
+        first.map_or("–".into(), |i| num(i.time, 6)),
+        first.map_or("–".into(), |i| num(i.normal_impulse, 6)),
+        st.impacts.last().map_or("–".into(), |i| num(i.time, 6)),
+        ball_at_end(sm),
+        st.final_gap.map_or("–".into(), |g| num(1e3 * g, 4)),
+        num(sm.energy_balance_error, 2),
+        num(sm.momentum_balance_error, 2),
+        sm.accepted_steps.to_string(),
+    ]);
+    cells
+}
+
+/// The headers of [`recontact_cells`] (with the change column when `change`).
+fn recontact_headers(change: bool) -> Vec<&'static str> {
+    let mut h = vec![
+        "impacts on the object",
+        "held (plastic)",
+        "Σ Λ<sub>n</sub> (N s)",
+    ];
+    if change {
+        h.push("vs previous N");
+    }
+    h.extend([
+        "energy dissipated in impacts (J)",
+        "first re-contact t (s)",
+        "first re-contact Λ<sub>n</sub> (N s)",
+        "last impact (s)",
+        "ball at the end",
+        "gap at the end (mm)",
+        "energy-balance error",
+        "momentum-balance error",
+        "steps accepted",
+    ]);
+    h
+}
+
+/// 11. Re-contact: the ball's returns onto the end effector after a plastic strike.
+pub fn recontact(r: &Results) -> Result<String> {
+    let i = number("recontact") - 1;
+    let s = &r.recontact_scenario;
+    let study = &r.recontact;
+    let Some(contact) = s.motion.object_contact.filter(|c| c.active()) else {
+        return Ok(section(
+            SECTIONS[i].0,
+            &heading(i),
+            "<p class=\"warning\">The re-contact scenario has no end-effector face.</p>\n",
+        ));
+    };
+    let arm = &s.problem.arm;
+    let l = arm.length;
+    let settings = &s.motion.settings;
+    let counts_text: Vec<String> = study.counts.iter().map(usize::to_string).collect();
+    let mut methods: Vec<String> = Vec::new();
+    for run in study.runs.iter().chain(&study.variant) {
+        let m = run.run.summary.integrator.to_uppercase();
+        if !methods.contains(&m) {
+            methods.push(m);
+        }
+    }
+    let ball = &s.problem.object;
+    let mut body = format!(
+        "<p>After a collision the object flies on. With a flat end effector — a face of \
+         half-width b along the link at the tip (<code>arm.face_half_width</code>, \
+         <code>dynamics::recontact</code>) — the object's later returns onto the face are \
+         impacts. Here the paper's link (l = {} m) and end effector (m<sub>e</sub> = {} kg) \
+         on a rotor of J<sub>r</sub> = {} kg m² <span class=\"badge\">assumed</span> (the \
+         paper's hub: {} kg m²), {}, strike a ball of m = {} kg \
+         and radius R = {} mm ({}) at rest, the tip moving at l q̇<sub>1</sub><sup>−</sup> = \
+         {} m/s, with restitution e = {} and {} tangential law, the same law in every \
+         re-contact; the face is {} mm wide (b = {} mm) \
+         (<code>scenarios/recontact.toml</code>). Each return is located as the ball's gap to \
+         the face g = e<sub>⊥</sub>·(c − r) − R falling through 0 and resolved by the impact \
+         process in the normal impulse Λ<sub>n</sub>; a rebound slower than {} m/s, or one \
+         that would return within {} s, is plastic and holds the ball on the face until the \
+         face's force would pull. Simulated: the first {} s on N = {} elements, by {} \
+         (<code>integrator = \"{}\"</code>, rtol = {}, atol = {}, {} samples/s); the \
+         variant with e = {} (at the strike and in the re-contacts) on N = {}.</p>\n",
+        short(l, 6),
+        short(arm.tip_mass, 6),
+        short(arm.hub_inertia, 6),
+        sci(r.scenario.problem.arm.hub_inertia, 5),
+        match (s.motion.friction.is_some(), s.motion.damping) {
+            (false, None) => "no joint friction, no damping".to_string(),
+            (true, None) => "joint friction, no damping".to_string(),
+            (f, Some(d)) => format!(
+                "{}, Rayleigh damping α = {} 1/s, β = {} s",
+                if f {
+                    "joint friction"
+                } else {
+                    "no joint friction"
+                },
+                short(d.mass_coefficient, 4),
+                sci(d.stiffness_coefficient, 3)
+            ),
+        },
+        ball.mass().map_or("–".into(), |m| short(m, 4)),
+        short(1e3 * contact.radius, 4),
+        if contact.radius > 0.0 {
+            "a sphere"
+        } else {
+            "a point"
+        },
+        short(l * s.problem.state.joint_rate, 3),
+        short(contact.restitution, 3),
+        if contact.friction_coefficient == 0.0 {
+            "the frictionless".to_string()
+        } else {
+            format!("μ = {}", short(contact.friction_coefficient, 3))
+        },
+        short(2e3 * contact.face_half_width, 4),
+        short(1e3 * contact.face_half_width, 4),
+        sci(contact.rest_speed, 2),
+        sci(MIN_IMPACT_INTERVAL, 2),
+        short(study.duration, 3),
+        counts_text.join(", "),
+        and_list(&methods),
+        esc(settings.integrator.name()),
+        sci(settings.rtol, 2),
+        sci(settings.atol, 2),
+        short(settings.sample_rate, 6),
+        short(study.restitution, 3),
+        study.counts.first().copied().unwrap_or(0),
+    );
+
+    let stats: Vec<Recontacts> = study
+        .runs
+        .iter()
+        .map(|run| recontacts(run, l, &contact))
+        .collect();
+    let rows: Vec<Vec<String>> = stats
+        .iter()
+        .enumerate()
+        .map(|(k, st)| {
+            let change = match k.checked_sub(1).map(|j| stats[j].total) {
+                Some(prev) if prev != 0.0 => percent_change(st.total, prev),
+                _ => "–".into(),
+            };
+            let mut row = vec![st.elements.to_string()];
+            row.extend(recontact_cells(st, Some(change)));
+            row
+        })
+        .collect();
+    let mut header = vec!["N"];
+    header.extend(recontact_headers(true));
+    body.push_str(&table(&header, &rows));
+    let all_runs: Vec<&Run> = study.runs.iter().chain(&study.variant).collect();
+    let _ = writeln!(
+        body,
+        "<p class=\"note\">Σ Λ<sub>n</sub> sums the normal impulses of the ball's returns \
+         (the strike at t = 0 is not among them); while the ball is held, the face acts by a \
+         force, not an impulse, and is not in it. Gap at the end: g at t = {} s. Energy- and \
+         momentum-balance errors: max|E − W − E(0)| / max E and max|H − A − H(0)| / max|H| \
+         over the samples (Section {}), E and H of arm and ball together. Wall time of each \
+         run, sharing {} threads with the rest of the report: {}.</p>",
+        short(study.duration, 3),
+        number("diagnostics"),
+        r.threads,
+        all_runs
+            .iter()
+            .map(|run| format!("{}: {} s", esc(&run.label), num(run.wall, 2)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    if let [first, .., last] = stats.as_slice() {
+        let _ = writeln!(
+            body,
+            "<p class=\"note\">{}'s accepted steps grow ×{} from N = {} to {} (column \
+             “steps accepted”), its work faster still; the study stops at N = {} to keep the \
+             report's cost.</p>",
+            and_list(&methods),
+            short(
+                last.run.run.summary.accepted_steps as f64
+                    / first.run.run.summary.accepted_steps.max(1) as f64,
+                3
+            ),
+            first.elements,
+            last.elements,
+            last.elements
+        );
+    }
+    body.push_str(&failure_note(&all_runs));
+    for run in &all_runs {
+        for w in &run.run.summary.warnings {
+            let _ = writeln!(
+                body,
+                "<p class=\"warning\">{}: {}</p>",
+                esc(&run.label),
+                esc(w)
+            );
+        }
+    }
+
+    // The variant.
+    let variant = study
+        .variant
+        .as_ref()
+        .map(|run| recontacts(run, l, &contact));
+    if let Some(v) = &variant {
+        let _ = writeln!(
+            body,
+            "<h3>With restitution e = {}</h3>\n<p>The same strike and re-contacts with e = {} \
+             instead of {}.</p>",
+            short(study.restitution, 3),
+            short(study.restitution, 3),
+            short(contact.restitution, 3)
+        );
+        let mut row = vec![short(study.restitution, 3), v.elements.to_string()];
+        row.extend(recontact_cells(v, None));
+        let mut header = vec!["e", "N"];
+        header.extend(recontact_headers(false));
+        body.push_str(&table(&header, &[row]));
+    }
+
+    // The impact train of the finest mesh, and the variant's impacts.
+    let mut chart = Chart::new(
+        "Re-contact: normal impulse per impact on the ball",
+        "time t (s)",
+        "normal impulse Λₙ (N s)",
+    )
+    .with_y_scale(Scale::Log10)
+    .with_x_range(0.0, study.duration);
+    let mut plotted = false;
+    let mut add = |chart: Chart, label: String, points: Vec<(f64, f64)>| {
+        if points.is_empty() {
+            chart
+        } else {
+            plotted = true;
+            chart.with_series(Series::markers(label, points))
+        }
+    };
+    if let Some(fine) = stats.last() {
+        let points = |held: bool| -> Vec<(f64, f64)> {
+            fine.impacts
+                .iter()
+                .filter(|i| (i.regime == ImpactRegime::Held) == held && i.normal_impulse > 0.0)
+                .map(|i| (i.time, i.normal_impulse))
+                .collect()
+        };
+        let e = short(contact.restitution, 3);
+        chart = add(
+            chart,
+            format!("N = {}, e = {e}: not held", fine.elements),
+            points(false),
+        );
+        chart = add(
+            chart,
+            format!("N = {}, e = {e}: held (plastic)", fine.elements),
+            points(true),
+        );
+    }
+    if let Some(v) = &variant {
+        chart = add(
+            chart,
+            format!("N = {}, e = {}", v.elements, short(study.restitution, 3)),
+            v.impacts
+                .iter()
+                .filter(|i| i.normal_impulse > 0.0)
+                .map(|i| (i.time, i.normal_impulse))
+                .collect(),
+        );
+    }
+    if plotted {
+        body.push_str(&figure(
+            "fig-recontact-train",
+            &chart,
+            &format!(
+                "The impact train: Λ<sub>n</sub> of every return of the ball onto the face \
+                 against its time (log scale), on the finest mesh, N = {}, the plastic \
+                 impacts that hold the ball marked apart{}.",
+                stats.last().map_or(0, |st| st.elements),
+                variant.as_ref().map_or(String::new(), |v| format!(
+                    ", and the returns of the variant with e = {} (N = {})",
+                    short(study.restitution, 3),
+                    v.elements
+                ))
+            ),
+        )?);
+    }
+    body.push_str(&recontact_interpretation(
+        &stats,
+        variant.as_ref(),
+        study,
+        contact.restitution,
+    ));
+    Ok(section(SECTIONS[i].0, &heading(i), &body))
+}
+
+/// What the re-contact study shows, in words from the numbers.
+fn recontact_interpretation(
+    stats: &[Recontacts],
+    variant: Option<&Recontacts>,
+    study: &RecontactStudy,
+    restitution: f64,
+) -> String {
+    let (Some(coarse), Some(fine)) = (stats.first(), stats.last()) else {
+        return String::new();
+    };
+    let mut out = String::from("<p>");
+    if stats.iter().any(|st| st.impacts.is_empty()) {
+        out.push_str("The ball does not return onto the face on every mesh. ");
+    } else {
+        let counts: Vec<usize> = stats.iter().map(|st| st.elements).collect();
+        let n: Vec<String> = stats
+            .iter()
+            .map(|st| st.impacts.len().to_string())
+            .collect();
+        let h: Vec<String> = stats.iter().map(|st| st.held.to_string()).collect();
+        let _ = write!(
+            out,
+            "The ball returns onto the face {} times ({} plastic impacts that hold it)",
+            and_list(&n),
+            and_list(&h)
+        );
+        if stats.len() > 1 {
+            let ratio = fine.impacts.len() as f64 / coarse.impacts.len() as f64;
+            let same = n.windows(2).all(|w| w[0] == w[1]);
+            let _ = write!(
+                out,
+                " on N = {}: {}. ",
+                and_list(&counts.iter().map(usize::to_string).collect::<Vec<_>>()),
+                if same {
+                    "the count is the same on every mesh".to_string()
+                } else {
+                    format!(
+                        "the count depends on the mesh, ×{} from N = {} to {}, and is not \
+                         converged on these meshes",
+                        short(ratio, 3),
+                        coarse.elements,
+                        fine.elements
+                    )
+                }
+            );
+        } else {
+            let _ = write!(out, " on N = {}. ", coarse.elements);
+        }
+        // The first re-contact.
+        let t1: Vec<String> = stats.iter().map(|st| sci(st.impacts[0].time, 3)).collect();
+        let l1: Vec<String> = stats
+            .iter()
+            .map(|st| sci(st.impacts[0].normal_impulse, 3))
+            .collect();
+        let _ = write!(
+            out,
+            "The first re-contact comes {}at t = {} s, with Λ<sub>n</sub> = {} N s",
+            if stats
+                .iter()
+                .all(|st| st.impacts[0].time < 1e-3 * study.duration)
+            {
+                "right after the strike, "
+            } else {
+                ""
+            },
+            and_list(&t1),
+            and_list(&l1)
+        );
+        if stats.len() > 1 {
+            let tr = coarse.impacts[0].time / fine.impacts[0].time;
+            let nr = fine.elements as f64 / coarse.elements as f64;
+            let _ = write!(
+                out,
+                " (on N = {} and {}): its time shrinks by ×{} as N grows ×{}{}",
+                coarse.elements,
+                fine.elements,
+                short(tr, 3),
+                short(nr, 3),
+                if (tr / nr - 1.0).abs() < 0.05 {
+                    ", in proportion to the element length l/N: a return on the mesh's scale \
+                     that tends to the strike itself as N grows, not a time that converges"
+                } else {
+                    ""
+                }
+            );
+        }
+        out.push_str(". ");
+        // The totals.
+        if stats.len() > 1 {
+            let change = |f: &dyn Fn(&Recontacts) -> f64| -> Vec<String> {
+                stats
+                    .windows(2)
+                    .map(|w| {
+                        let (a, b) = (f(&w[0]), f(&w[1]));
+                        format!(
+                            "{} from N = {} to {}",
+                            if a == 0.0 {
+                                "–".to_string()
+                            } else {
+                                percent_change(b, a)
+                            },
+                            w[0].elements,
+                            w[1].elements
+                        )
+                    })
+                    .collect()
+            };
+            // Whether the sums move less than the count (relative change, coarsest to
+            // finest).
+            let rel = |a: f64, b: f64| {
+                if a == 0.0 {
+                    f64::INFINITY
+                } else {
+                    ((b - a) / a).abs()
+                }
+            };
+            let count_change = rel(coarse.impacts.len() as f64, fine.impacts.len() as f64);
+            let steadier = rel(coarse.total, fine.total) < count_change
+                && rel(coarse.dissipated, fine.dissipated) < count_change;
+            let _ = write!(
+                out,
+                "Σ Λ<sub>n</sub> changes by {} (to {} N s) and the energy dissipated in the \
+                 impacts by {} (to {} J){}. ",
+                and_list(&change(&|st| st.total)),
+                short(fine.total, 4),
+                and_list(&change(&|st| st.dissipated)),
+                short(fine.dissipated, 4),
+                if steadier {
+                    ": the sums over the train move far less than the count of impacts"
+                } else {
+                    ""
+                }
+            );
+        } else {
+            let _ = write!(
+                out,
+                "Σ Λ<sub>n</sub> = {} N s; the impacts dissipate {} J. ",
+                short(fine.total, 4),
+                short(fine.dissipated, 4)
+            );
+        }
+        // The end.
+        let last: Vec<f64> = stats
+            .iter()
+            .filter_map(|st| st.impacts.last().map(|i| i.time))
+            .collect();
+        let (lo, hi) = last
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            });
+        let free = stats
+            .iter()
+            .all(|st| st.run.run.summary.object_held_from.is_none());
+        let _ = write!(
+            out,
+            "The last impact comes at t = {} s{}; {}",
+            and_list(&last.iter().map(|t| short(*t, 4)).collect::<Vec<_>>()),
+            if stats.len() > 1 {
+                format!(
+                    " (within {} % of each other)",
+                    short(100.0 * (hi - lo) / hi, 2)
+                )
+            } else {
+                String::new()
+            },
+            if free {
+                let gaps: Vec<String> = stats
+                    .iter()
+                    .map(|st| st.final_gap.map_or("–".into(), |g| short(1e3 * g, 3)))
+                    .collect();
+                format!(
+                    "after it the ball leaves the face and is free at the end of the run (t = \
+                     {} s), {} mm ahead of it",
+                    short(study.duration, 3),
+                    and_list(&gaps)
+                )
+            } else {
+                let held: Vec<String> = stats
+                    .iter()
+                    .map(|st| ball_at_end(&st.run.run.summary))
+                    .collect();
+                format!("the ball ends the run {}", and_list(&held))
+            }
+        );
+        out.push('.');
+    }
+    out.push_str("</p>\n");
+    if let Some(v) = variant {
+        let same_n = stats.iter().find(|st| st.elements == v.elements);
+        let e = short(restitution, 3);
+        let against = same_n.map_or(String::new(), |st| {
+            format!(
+                " (against {} with e = {e} on the same mesh)",
+                st.impacts.len()
+            )
+        });
+        let _ = write!(
+            out,
+            "<p>With e = {} the ball leaves the strike faster than the tip and returns {} \
+             time{} on N = {}{against}{}{}",
+            short(study.restitution, 3),
+            v.impacts.len(),
+            if v.impacts.len() == 1 { "" } else { "s" },
+            v.elements,
+            match v.impacts.first() {
+                Some(i) => format!(", first at t = {} s", short(i.time, 4)),
+                None => String::new(),
+            },
+            if v.held > 0 {
+                format!(", {} of them held", v.held)
+            } else {
+                ", none of them held".into()
+            },
+        );
+        let _ = write!(
+            out,
+            "; Σ Λ<sub>n</sub> = {} N s and the impacts dissipate {} J",
+            short(v.total, 4),
+            short(v.dissipated, 4)
+        );
+        if let Some(st) = same_n {
+            let _ = write!(
+                out,
+                " (e = {e}: {} N s, {} J)",
+                short(st.total, 4),
+                short(st.dissipated, 4)
+            );
+        }
+        let _ = writeln!(
+            out,
+            "; the ball ends the run {}.</p>",
+            ball_at_end(&v.run.run.summary)
+        );
+    }
+    out
+}
+
 /// The footer: how the page was made.
 pub fn footer(r: &Results, version: &str) -> String {
     format!(
@@ -3078,5 +3691,6 @@ mod tests {
         assert_eq!(and_list(&["a".into(), "b".into()]), "a and b");
         assert_eq!(number("mesh-convergence"), 7);
         assert_eq!(number("sub-impacts"), 10);
+        assert_eq!(number("recontact"), 11);
     }
 }

@@ -192,22 +192,34 @@
 //! up to its end: that reach is kept per signal, and the intervals inside it are not
 //! searched again (a stuck joint far from breakaway is checked once; the searched
 //! intervals, and so the located times, are those of the plain march).
+//!
+//! The end effector's contacts (a wall, re-contact with the free object) add gaps that
+//! are not affine in z: functions of the hub angle q1 and the tip deflection q6 (two
+//! signals of the phase) and, for the object, of its straight flight c₀ + ċτ (carried in
+//! the state y = (q, v, W, A, c, ċ)). Their march bounds g̈ from the signals' derivative
+//! bounds and splits fast terms off as bounded perturbations (`contacts.rs`, derived
+//! there). Phases with the end effector *held* on its partner are not served here: the
+//! driver runs them on RADAU5 (`dynamics::simulate`), and this propagator refuses them.
 
 mod cache;
+mod contacts;
 mod modal;
 mod sampler;
 
 pub use cache::{CACHE_BYTES, clear_decomposition_cache, decomposition_cache_size};
 
+use super::recontact::{Flight, OBJECT_EVENT};
 use super::settings::FiniteMotion;
 #[cfg(doc)]
 use super::settings::{FULL_BASIS_MAX_ELEMENTS, TRUNCATED_MODES};
 use super::simulate::{ArmOutputs, ArmSystem, Emitted, Joint, PropagateError, Propagator};
 use super::stops::{GAP_MAX_EVENT, GAP_MIN_EVENT, RELEASE_EVENT, StopSide};
+use super::walls::WALL_EVENT;
 use crate::friction::JointMode;
 use crate::integrate::events::{brent, crosses};
 use crate::integrate::{Direction, SampleClock, SampleTimes, Stats, Stop};
 use cache::{ArmKey, Recipe};
+use contacts::{GAP_DIRECTION, Gap, GapKind, GapMarch};
 use modal::{Basis, C64, HubLaw, ModeSolution};
 use sampler::Sampler;
 use std::sync::Arc;
@@ -513,6 +525,13 @@ struct Phase {
     /// Whether no term grows (Re λ ≤ 0): a safe step then holds for any span.
     stable: bool,
     sampler: Sampler,
+    /// The end effector's free contact gaps (wall, object; `contacts.rs`), and the hub
+    /// angle q1 and tip deflection q6 as signals (their inputs; None without gaps).
+    gaps: Vec<Gap>,
+    contact_signals: Option<(Signal, Signal)>,
+    /// The free object's centre and velocity at the phase start (re-contact on): it flies
+    /// straight in a free phase.
+    object: Option<Flight>,
 }
 
 /// The exact propagator ([module docs](self)).
@@ -669,6 +688,13 @@ impl ExactPropagator {
         let key = JointKey::of(sys.joint).ok_or_else(|| {
             ExactError::Decomposition("a driven hub is not piecewise linear".into())
         })?;
+        if sys.on_wall || sys.on_object {
+            // (The driver hands held phases to RADAU5.)
+            return Err(ExactError::Decomposition(
+                "a contact held on the wall or the face is a configuration-dependent constraint"
+                    .into(),
+            ));
+        }
         let (sol, basis) = self.solution(sys, key)?;
         let k = basis.k;
         let mut z0 = vec![0.0; 2 * k];
@@ -818,6 +844,65 @@ impl ExactPropagator {
                 _ => {}
             }
         }
+        let mut gaps = Vec::new();
+        if let (Some(wall), false) = (sys.wall, sys.on_wall) {
+            gaps.push(Gap {
+                index: WALL_EVENT,
+                kind: GapKind::Wall {
+                    normal: wall.normal,
+                    point: wall.point,
+                    length: sys.eq.mesh().length,
+                },
+                offset: sys.wall_offset,
+            });
+        }
+        let object = sys.flight(&self.y);
+        if let (Some(contact), Some(f), false, false) =
+            (sys.object, object, sys.on_object, sys.object_gone)
+        {
+            gaps.push(Gap {
+                index: OBJECT_EVENT,
+                kind: GapKind::Object {
+                    position: f.position,
+                    velocity: f.velocity,
+                    radius: contact.radius,
+                },
+                offset: sys.object_offset,
+            });
+        }
+        // q1 and q6 as signals (with a cyclic η₀'s quadrature terms): the contact gaps'
+        // inputs, built only for a phase that has gaps.
+        let contact_signals = if gaps.is_empty() {
+            None
+        } else {
+            let tip = sys.eq.mesh().tip();
+            let phi = sol.integrated_rate_coefficients(&coef);
+            let with_phi = |signal: Signal, a0: f64| match &phi {
+                Some(r) if a0 != 0.0 => {
+                    signal.with_phi(r.iter().map(|x| x * a0).collect(), &lambda)
+                }
+                _ => signal,
+            };
+            let q1_signal = if locked {
+                Signal::new(&[], self.y[0], &poly, &sol, &coef)
+            } else {
+                let ell: Vec<(usize, f64)> = (0..k).map(|i| (i, basis.hub[i])).collect();
+                with_phi(Signal::new(&ell, 0.0, &poly, &sol, &coef), basis.hub[0])
+            };
+            let tip_row: Vec<(usize, f64)> = (0..k)
+                .map(|i| (i, basis.to_q[tip * k + i]))
+                .filter(|&(_, a)| a != 0.0)
+                .collect();
+            let q6_signal = with_phi(
+                Signal::new(&tip_row, 0.0, &poly, &sol, &coef),
+                if basis.rigid {
+                    basis.to_q[tip * k]
+                } else {
+                    0.0
+                },
+            );
+            Some((q1_signal, q6_signal))
+        };
         let template = match self.templates.iter().find(|(t, _)| *t == key) {
             Some((_, t)) => t.clone(),
             None => {
@@ -854,6 +939,9 @@ impl ExactPropagator {
             clear_until: vec![f64::NEG_INFINITY; events.len()],
             stable: lambda.iter().all(|l| l.re <= 0.0),
             sampler,
+            gaps,
+            contact_signals,
+            object,
             t0: self.t,
             joint: sys.joint,
             locked_angle: self.y[0],
@@ -911,6 +999,15 @@ impl ExactPropagator {
         }
         out[2 * n] = w;
         out[2 * n + 1] = a;
+        if let Some(f) = self.phase.as_ref().and_then(|p| p.object) {
+            let c = flight_at(&f, tau);
+            out[2 * n + 2..2 * n + 6].copy_from_slice(&[
+                c.position[0],
+                c.position[1],
+                c.velocity[0],
+                c.velocity[1],
+            ]);
+        }
     }
 
     /// The quadratures (W, A) at phase time τ with joint angle q1 (uses `self.e`).
@@ -973,8 +1070,7 @@ impl ExactPropagator {
             stop_torque: stop,
             work,
             angular_impulse,
-            // (Re-contact with the object is not served by the exact propagator.)
-            object: None,
+            object: phase.object.map(|f| flight_at(&f, tau)),
         }
     }
 
@@ -1031,6 +1127,38 @@ impl ExactPropagator {
             self.stats.event_evaluations += steps;
             if let Some((root, direction)) = found {
                 best = Some((*index, root, direction));
+            }
+        }
+        // The contact gaps (nonlinear in q1, q6: `contacts.rs`), up to the earliest event.
+        let phase = self.phase.as_ref().expect("phase");
+        for gap in &phase.gaps {
+            let (q1, q6) = phase
+                .contact_signals
+                .as_ref()
+                .expect("a phase with gaps has their signals");
+            let start = tau_a.max(phase.quiet);
+            let upper = best.map_or(tau_b, |(_, t, _)| t);
+            if start >= upper {
+                continue;
+            }
+            if start.to_bits() == tau_a.to_bits() {
+                self.e_march.copy_from_slice(&self.e);
+            } else {
+                fill_exps(&phase.lambda, start, &mut self.e_march);
+            }
+            let march = GapMarch {
+                gap: *gap,
+                q1,
+                q6,
+                lambda: &phase.lambda,
+                order: &phase.order,
+                t0: phase.t0,
+            };
+            let (found, steps) =
+                march.first_crossing(start, upper, &mut self.e_march, &mut self.e_tmp)?;
+            self.stats.event_evaluations += steps;
+            if let Some(root) = found {
+                best = Some((gap.index, root, GAP_DIRECTION));
             }
         }
         Ok(best)
@@ -1160,6 +1288,17 @@ impl March<'_> {
             std::mem::swap(e, tmp);
         }
         Ok((None, steps, clear))
+    }
+}
+
+/// The object's straight flight τ after `f` (c̈ = 0 in a free phase).
+fn flight_at(f: &Flight, tau: f64) -> Flight {
+    Flight {
+        position: [
+            f.position[0] + f.velocity[0] * tau,
+            f.position[1] + f.velocity[1] * tau,
+        ],
+        velocity: f.velocity,
     }
 }
 

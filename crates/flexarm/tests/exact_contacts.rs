@@ -1,0 +1,243 @@
+//! The exact propagator with the end effector's contacts (`linear` model): the wall
+//! (`[[stop]] kind = "wall"`) and re-contact with the free object (`arm.face_half_width`),
+//! against DOP853 at rtol 1e-12. The free phases are in closed form (the gaps located by
+//! the safe-step march of `dynamics/exact/contacts.rs`), the held ones on RADAU5.
+
+use flexarm::dynamics::{SimulationRun, simulate};
+use flexarm::scenario::Scenario;
+
+fn scenario(text: &str) -> Scenario {
+    Scenario::from_toml_str(text, "test").unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn run(text: &str) -> SimulationRun {
+    let s = scenario(text);
+    simulate(&s.problem, s.elements, &s.motion, &mut |_| {}).expect("runs")
+}
+
+fn shipped(name: &str) -> String {
+    let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// `text` with `[simulation] integrator`, rtol and atol replaced.
+fn with_integrator(text: &str, integrator: &str) -> String {
+    let mut out = String::new();
+    for line in text.lines() {
+        let key = line.split('=').next().unwrap_or("").trim();
+        match key {
+            "integrator" => out.push_str(&format!("integrator = \"{integrator}\"\n")),
+            "rtol" => out.push_str("rtol = 1e-12\n"),
+            "atol" => out.push_str("atol = 1e-14\n"),
+            _ => {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+    }
+    out
+}
+
+/// The paper's link on a 0.5 kg m² rotor striking the wall y = 0.01 m
+/// (`scenarios/wall-strike.toml`) for `duration` s.
+fn wall_strike(duration: f64) -> String {
+    shipped("wall-strike.toml").replace("duration = 1.0 ", &format!("duration = {duration} "))
+}
+
+/// Compares an exact run with DOP853's on the first `first` impacts (times to `time_tol`)
+/// and the balances; returns both.
+fn compare(text: &str, first: usize, time_tol: f64) -> (SimulationRun, SimulationRun) {
+    let exact = run(&with_integrator(text, "exact"));
+    let dop = run(&with_integrator(text, "dop853"));
+    let (se, sd) = (&exact.summary, &dop.summary);
+    assert_eq!(se.integrator, "exact");
+    assert!(se.failure.is_none(), "exact: {:?}", se.failure);
+    assert!(sd.failure.is_none(), "dop853: {:?}", sd.failure);
+    eprintln!(
+        "impacts exact {} dop853 {}; RADAU5 phases {}; balances exact {:e} {:e}, dop853 {:e} {:e}; warnings {:?}",
+        se.impacts.len(),
+        sd.impacts.len(),
+        se.radau5_phases,
+        se.energy_balance_error,
+        se.momentum_balance_error,
+        sd.energy_balance_error,
+        sd.momentum_balance_error,
+        se.warnings
+    );
+    assert!(se.impacts.len() >= first && sd.impacts.len() >= first);
+    for (k, (a, b)) in se.impacts.iter().zip(&sd.impacts).take(first).enumerate() {
+        eprintln!(
+            "impact {k}: {} {:.15} vs {:.15} ({:e}), impulse {:e} vs {:e}, {:?}/{:?}",
+            a.partner,
+            a.time,
+            b.time,
+            a.time - b.time,
+            a.normal_impulse,
+            b.normal_impulse,
+            a.regime,
+            b.regime
+        );
+        assert_eq!(a.partner, b.partner);
+        assert!(
+            (a.time - b.time).abs() < time_tol,
+            "impact {k}: {} vs {}",
+            a.time,
+            b.time
+        );
+        assert!(
+            (a.normal_impulse - b.normal_impulse).abs() < 1e-5 * b.normal_impulse.abs().max(1e-12),
+            "impact {k}: impulse {} vs {}",
+            a.normal_impulse,
+            b.normal_impulse
+        );
+    }
+    assert!(
+        se.energy_balance_error < 1e-9,
+        "{}",
+        se.energy_balance_error
+    );
+    assert!(
+        se.momentum_balance_error < 1e-9,
+        "{}",
+        se.momentum_balance_error
+    );
+    assert!(se.warnings.is_empty(), "{:?}", se.warnings);
+    (exact, dop)
+}
+
+#[test]
+fn the_wall_strike_matches_dop853() {
+    let (exact, dop) = compare(&wall_strike(0.3), 4, 1e-8);
+    let (se, sd) = (&exact.summary, &dop.summary);
+    assert!(se.radau5_phases > 0, "the train ends held");
+    // The samples agree up to the fourth impact.
+    let fourth = se.impacts[3].time;
+    let worst = exact
+        .samples
+        .iter()
+        .zip(&dop.samples)
+        .take_while(|(a, _)| a.t < fourth)
+        .map(|(a, b)| (a.tip_deflection - b.tip_deflection).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "{worst:e}");
+    assert!((se.final_joint_angle - sd.final_joint_angle).abs() < 1e-4);
+}
+
+#[test]
+fn the_shipped_re_contact_matches_dop853() {
+    // Plastic (e = 0): trains of re-contacts ending with the ball held on the face.
+    let text = shipped("recontact.toml").replace("duration = 0.3 ", "duration = 0.1 ");
+    let (exact, _) = compare(&text, 3, 1e-8);
+    assert!(exact.summary.impacts.iter().all(|i| i.partner == "object"));
+}
+
+#[test]
+fn re_contact_with_restitution_matches_dop853() {
+    // e = 0.3: the ball leaves faster than the face; the link's swing brings the face back
+    // onto it twice in 0.3 s (rebounds, never held).
+    let text = shipped("recontact.toml").replace("restitution = 0.0 ", "restitution = 0.3 ");
+    let (exact, _) = compare(&text, 2, 1e-8);
+    assert_eq!(exact.summary.radau5_phases, 0);
+}
+
+/// A rigidly turning link (free hub, no torque: the `linear` model keeps q6 = 0) and a
+/// wall tangent to the tip's circle at θ* = 0.3 rad, `clearance` beyond it (m): the gap
+/// g = l + ε − l cos(q1 − θ*) has its minimum ε at q1 = θ*, t = 0.3 s.
+fn tangent_wall(clearance: f64) -> String {
+    let (s, c) = 0.3f64.sin_cos();
+    let r = 0.725 + clearance;
+    format!(
+        r#"
+[arm]
+length = 0.725
+linear_density = 0.874
+youngs_modulus = 6.5e10
+area_moment = 2.67e-10
+hub_inertia = 0.5
+tip_mass = 0.55
+
+[object]
+mass = 0.0
+velocity = [0.0, 0.0]
+
+[pre_impact]
+joint_rate = 1.0
+
+[event]
+type = "impulse"
+
+[simulation]
+duration = 0.5
+integrator = "exact"
+rtol = 1e-12
+atol = 1e-14
+
+[[stop]]
+kind = "wall"
+point = [{px:e}, {py:e}]
+normal = [{nx:e}, {ny:e}]
+restitution = 0.5
+friction_coefficient = 0.0
+"#,
+        px = r * c,
+        py = r * s,
+        nx = -c,
+        ny = -s,
+    )
+}
+
+#[test]
+fn a_grazing_wall_is_passed_or_struck_once() {
+    // 1e-9 m of clearance at the tangency: no impact (the march's steps shrink towards the
+    // touch and pass it).
+    for integrator in ["exact", "dop853"] {
+        let r = run(&with_integrator(&tangent_wall(1e-9), integrator));
+        assert!(r.summary.failure.is_none(), "{:?}", r.summary.failure);
+        assert!(
+            r.summary.impacts.is_empty(),
+            "{integrator}: {:?}",
+            r.summary.impacts
+        );
+    }
+    // A dip of 1e-9 m below it (the tip inside the wall for 105 µs without the impact):
+    // found, at the closed form's time t = 0.3 − δ/ω with l(1 − cos δ) = 1e-9, and the
+    // same train as DOP853's (the wall's normal is nearly the link's axis, along which the
+    // link is rigid: the grazing impact reverses the hub, 21 impacts in both runs).
+    let (exact, dop) = compare(&tangent_wall(-1e-9), 1, 1e-10);
+    let first = &exact.summary.impacts[0];
+    let delta = (1.0 - 1e-9 / 0.725f64).acos();
+    eprintln!("closed form {:.15}", 0.3 - delta);
+    assert!((first.time - (0.3 - delta)).abs() < 1e-9, "{}", first.time);
+    assert_eq!(
+        exact.summary.impacts.len(),
+        dop.summary.impacts.len(),
+        "{:?}\n{:?}",
+        exact.summary.impacts,
+        dop.summary.impacts
+    );
+}
+
+#[test]
+fn the_wall_strike_on_40_elements_passes_a_grazing_touch() {
+    // At 40 elements the exact march finds, at t = 0.2387 s, a root of the gap where the
+    // tip no longer approaches the wall (3.5e-10 m/s away: a grazing touch within
+    // rounding): no impact, the run goes on (as RADAU5's, 33 impacts in 0.3 s, the first
+    // four at the same times to 1e-11 s).
+    let text = wall_strike(0.3).replace("elements = 10\n", "elements = 40\n");
+    let r = run(&text);
+    let s = &r.summary;
+    assert_eq!(s.integrator, "exact");
+    assert!(s.failure.is_none(), "{:?}", s.failure);
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    assert!(s.impacts.len() >= 30, "{}", s.impacts.len());
+    let expected = [
+        0.013158311987,
+        0.080662239864,
+        0.121225151672,
+        0.138087283811,
+    ];
+    for (i, t) in s.impacts.iter().zip(expected) {
+        assert!((i.time - t).abs() < 1e-10, "{} vs {t}", i.time);
+    }
+    assert!(s.energy_balance_error < 1e-9 && s.momentum_balance_error < 1e-12);
+}
