@@ -3,17 +3,10 @@
 //! against DOP853 at rtol 1e-12. The free phases are in closed form (the gaps located by
 //! the safe-step march of `dynamics/exact/contacts.rs`), the held ones on RADAU5.
 
-use flexarm::dynamics::{SimulationRun, simulate};
-use flexarm::scenario::Scenario;
+mod common;
 
-fn scenario(text: &str) -> Scenario {
-    Scenario::from_toml_str(text, "test").unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn run(text: &str) -> SimulationRun {
-    let s = scenario(text);
-    simulate(&s.problem, s.elements, &s.motion, &mut |_| {}).expect("runs")
-}
+use common::run;
+use flexarm::dynamics::SimulationRun;
 
 fn shipped(name: &str) -> String {
     let path = format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"));

@@ -2532,6 +2532,25 @@ fn per_count(counts: &[usize], values: &[String], unit: &str) -> String {
     and_list(&items)
 }
 
+/// The methods of `runs`, each once in order of first use, upper case (an exact run with
+/// held-contact phases says so).
+fn methods_of<'a>(runs: impl IntoIterator<Item = &'a Run>) -> Vec<String> {
+    let mut methods: Vec<String> = Vec::new();
+    for run in runs {
+        let s = &run.run.summary;
+        let m = s.integrator.to_uppercase()
+            + if s.radau5_phases > 0 {
+                " (its held phases on RADAU5)"
+            } else {
+                ""
+            };
+        if !methods.contains(&m) {
+            methods.push(m);
+        }
+    }
+    methods
+}
+
 /// 10. The wall strike: trains of sub-impacts, and their convergence in N.
 pub fn sub_impacts(r: &Results) -> Result<String> {
     let i = number("sub-impacts") - 1;
@@ -2561,18 +2580,7 @@ pub fn sub_impacts(r: &Results) -> Result<String> {
                 -(wall.normal[0] * v[0] + wall.normal[1] * v[1]),
             )
         });
-    let mut methods: Vec<String> = Vec::new();
-    for run in &study.runs {
-        let m = run.run.summary.integrator.to_uppercase()
-            + if run.run.summary.radau5_phases > 0 {
-                " (its held phases on RADAU5)"
-            } else {
-                ""
-            };
-        if !methods.contains(&m) {
-            methods.push(m);
-        }
-    }
+    let methods = methods_of(&study.runs);
     let counts_text: Vec<String> = counts.iter().map(usize::to_string).collect();
     let (alpha, beta) = s.motion.damping.map_or(("0".into(), "0".into()), |d| {
         (
@@ -3143,13 +3151,7 @@ pub fn recontact(r: &Results) -> Result<String> {
     let l = arm.length;
     let settings = &s.motion.settings;
     let counts_text: Vec<String> = study.counts.iter().map(usize::to_string).collect();
-    let mut methods: Vec<String> = Vec::new();
-    for run in study.runs.iter().chain(&study.variant) {
-        let m = run.run.summary.integrator.to_uppercase();
-        if !methods.contains(&m) {
-            methods.push(m);
-        }
-    }
+    let methods = methods_of(study.runs.iter().chain(&study.variant));
     let ball = &s.problem.object;
     let mut body = format!(
         "<p>After a collision the object flies on. With a flat end effector — a face of \
