@@ -22,6 +22,11 @@
 //! * `kane_spin_up_20s/{dop853,radau5}` — `scenarios/kane-spin-up.toml` (prescribed hub,
 //!   `stiffened`, 10 elements, rtol 1e-8); `kane_spin_up_20s_radau5_mesh/N` the same with
 //!   RADAU5 on N = 100 elements;
+//! * `contacts_0_3s/{wall,wall40,recontact}/{exact,radau5,dop853}` — 0.3 s of
+//!   `scenarios/wall-strike.toml` (the tip strikes a wall: trains of sub-impacts ending
+//!   held; 10 elements, `wall40` on 40) and of `scenarios/recontact.toml` (the ball struck
+//!   again and again by the face, 10 elements), at the scenarios' rtol; `exact` is the exact
+//!   propagation with its held phases on RADAU5, cold (the cache emptied before each run);
 //! * `bending_forces/{strain,band}/N` — K d and K ḋ in strain form (what the right-hand
 //!   side uses) against the band product by diagonals, N = 10 and 1000.
 //!
@@ -172,6 +177,43 @@ fn free_undamped_10s(b: Bencher, integrator: &str) {
         if cold {
             clear_decomposition_cache();
         }
+        final_joint_angle(&s)
+    });
+}
+
+#[divan::bench(
+    args = [
+        "wall/exact",
+        "wall/radau5",
+        "wall/dop853",
+        "wall40/exact",
+        "wall40/radau5",
+        "recontact/exact",
+        "recontact/radau5",
+        "recontact/dop853",
+    ],
+    sample_count = 3
+)]
+fn contacts_0_3s(b: Bencher, case: &str) {
+    let (scenario, integrator) = case.split_once('/').unwrap();
+    let file = if scenario == "recontact" {
+        "recontact.toml"
+    } else {
+        "wall-strike.toml"
+    };
+    let path = format!("{}/../../scenarios/{file}", env!("CARGO_MANIFEST_DIR"));
+    let mut s = Scenario::from_path(std::path::Path::new(&path)).unwrap();
+    if scenario == "wall40" {
+        s.elements = 40;
+    }
+    s.motion.settings.duration = 0.3;
+    s.motion.settings.integrator = match integrator {
+        "exact" => Integrator::Exact,
+        "radau5" => Integrator::Radau5,
+        _ => Integrator::Dop853,
+    };
+    b.bench(|| {
+        clear_decomposition_cache();
         final_joint_angle(&s)
     });
 }

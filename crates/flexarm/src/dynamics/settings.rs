@@ -362,7 +362,7 @@ impl FiniteMotion {
     /// control, and a free hub. A wall and re-contact with the free object are served too:
     /// their gaps are located in closed form in the free phases (`dynamics/exact/contacts.rs`),
     /// and the driver hands the phases with the end effector held on its partner (not LTI:
-    /// a configuration-dependent constraint) to RADAU5 ([`crate::dynamics::simulate`]).
+    /// a configuration-dependent constraint) to RADAU5 ([`mod@crate::dynamics::simulate`]).
     pub fn exact_unsupported(&self) -> Option<String> {
         if self.settings.model != Model::Linear {
             return Some(format!(

@@ -41,8 +41,8 @@
 //! Held contacts under the exact propagation: a phase with the tip held on the wall or the
 //! object held on the face is not linear time-invariant (the constraint depends on the
 //! configuration), so with `integrator = "exact"` (or `auto` resolved to it) the driver runs
-//! it on RADAU5 ([`Radau5Propagator`], the scenario's rtol/atol) and returns to the
-//! [`ExactPropagator`] at the release event (g₇, g₉); the free phases locate the gaps g₆,
+//! it on RADAU5 (`Radau5Propagator`, the scenario's rtol/atol) and returns to
+//! the exact propagator at the release event (g₇, g₉); the free phases locate the gaps g₆,
 //! g₈ in closed form (`dynamics/exact/contacts.rs`). The state machine is the same: at
 //! every restart the driver picks the propagator for the new phase (`held_on_radau5`) and
 //! keeps the other one (its decompositions, RADAU5's step size) for the next switch; the

@@ -37,7 +37,7 @@
 //! | `discretization.elements` | – | integer in [1, 10⁷] | 10 |
 //! | `simulation.duration` | s | > 0 | 10 |
 //! | `simulation.sample_rate` | 1/s | > 0 (≤ 10⁷ samples in all) | 500 |
-//! | `simulation.integrator` | – | "auto", "exact", "dopri5", "dop853", "radau5"; "exact" needs `model = "linear"` and a free hub ([`FiniteMotion::exact_unsupported`]); with a wall or re-contact it runs the phases with the end effector held on its partner on RADAU5 ([`crate::dynamics::simulate`]) | "auto": exact where the scenario allows it (walls and re-contact included), else RADAU5 |
+//! | `simulation.integrator` | – | "auto", "exact", "dopri5", "dop853", "radau5"; "exact" needs `model = "linear"` and a free hub ([`FiniteMotion::exact_unsupported`]); with a wall or re-contact it runs the phases with the end effector held on its partner on RADAU5 ([`mod@crate::dynamics::simulate`]) | "auto": exact where the scenario allows it (walls and re-contact included), else RADAU5 |
 //! | `simulation.rtol`, `simulation.atol` | –, state units | [1e-15, 1], [1e-20, 1e6]; the integrators' error control (RADAU5 works with Hairer's rtol' = 0.1 rtol^(2/3)); refused with `integrator = "exact"` (except with a wall or re-contact: then RADAU5's in the held phases), unused when `auto` resolves to exact (but there) | 1e-8, 1e-10 |
 //! | `simulation.model` | – | "linear", "paper", "stiffened", "geometrically_exact" | "linear" |
 //! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "projected" (the finite motion converges at order ≈ 4 in N; "continuous", the paper's choice, at order 1) |
