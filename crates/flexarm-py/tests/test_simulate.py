@@ -126,20 +126,28 @@ def test_progress_is_reported():
     assert math.isclose(seen[0], 0.0, abs_tol=1.0)
 
 
-def test_a_wall_strike_bit_for_bit_with_its_impacts(cli, tmp_path):
-    # scenarios/wall-strike.toml: the tip strikes a wall at 0.76 m/s in trains of
-    # sub-impacts, each ending held on the wall (persistent contact).
-    path = ROOT / "scenarios" / "wall-strike.toml"
-    s = flexarm.Scenario.from_toml(path)
-    s["simulation.duration"] = 0.3
-    short = tmp_path / "wall.toml"
+def shipped_bit_for_bit(cli, tmp_path, name, duration):
+    """scenarios/NAME.toml cut to `duration` s, run here and by the CLI: the same
+    trajectory and summary, bit for bit."""
+    s = flexarm.Scenario.from_toml(ROOT / "scenarios" / f"{name}.toml")
+    s["simulation.duration"] = duration
+    short = tmp_path / f"{name}.toml"
     short.write_text(s.to_toml())
     traj = flexarm.simulate(flexarm.Scenario.from_toml(short))
     cli("simulate", short, "--quiet", "--out", tmp_path / "o")
     assert_trajectory_is_the_csv(traj, tmp_path / "o" / "trajectory.csv")
     assert_summary_is_the_json(traj, tmp_path / "o" / "summary.json")
+    return traj
+
+
+def test_a_wall_strike_bit_for_bit_with_its_impacts(cli, tmp_path):
+    # scenarios/wall-strike.toml: the tip strikes a wall at 0.76 m/s in trains of
+    # sub-impacts, each ending held on the wall (persistent contact).
+    traj = shipped_bit_for_bit(cli, tmp_path, "wall-strike", 0.3)
     impacts = traj.summary["impacts"]
-    assert traj.summary["integrator"] == "radau5"
+    # ("auto": the exact propagator, the phases held on the wall on RADAU5.)
+    assert traj.summary["integrator"] == "exact"
+    assert traj.summary["radau5_phases"] >= 1
     assert len(impacts) > 10
     assert {i["partner"] for i in impacts} == {"wall"}
     assert {i["regime"] for i in impacts} <= {"slip", "stick", "reversal", "held"}
@@ -150,15 +158,7 @@ def test_a_wall_strike_bit_for_bit_with_its_impacts(cli, tmp_path):
 def test_a_re_contact_bit_for_bit_with_its_impacts_on_the_object(cli, tmp_path):
     # scenarios/recontact.toml: a plastic strike on a free ball, which the link's
     # vibration brings back onto the end effector's face in trains of sub-impacts.
-    path = ROOT / "scenarios" / "recontact.toml"
-    s = flexarm.Scenario.from_toml(path)
-    s["simulation.duration"] = 0.1
-    short = tmp_path / "recontact.toml"
-    short.write_text(s.to_toml())
-    traj = flexarm.simulate(flexarm.Scenario.from_toml(short))
-    cli("simulate", short, "--quiet", "--out", tmp_path / "o")
-    assert_trajectory_is_the_csv(traj, tmp_path / "o" / "trajectory.csv")
-    assert_summary_is_the_json(traj, tmp_path / "o" / "summary.json")
+    traj = shipped_bit_for_bit(cli, tmp_path, "recontact", 0.1)
     impacts = traj.summary["impacts"]
     assert len(impacts) > 10
     assert {i["partner"] for i in impacts} == {"object"}
