@@ -234,3 +234,170 @@ fn the_wall_strike_on_40_elements_passes_a_grazing_touch() {
     }
     assert!(s.energy_balance_error < 1e-9 && s.momentum_balance_error < 1e-12);
 }
+
+/// A random wall strike: rotor J ∈ [0.05, 1] kg m², tip speed 0.2–0.8 m/s, a wall
+/// 2–20 mm ahead tilted by up to 0.3 rad, e ∈ [0, 1], μ ∈ [0, 0.6] under a random
+/// restitution law, 3 to 10 elements, Rayleigh damping and joint friction each half the
+/// time.
+fn random_wall(rng: &mut common::Rng) -> String {
+    let l = 0.725;
+    let d = rng.uniform(0.002, 0.02);
+    // (Tilted so that the joint stays on the side the normal points to.)
+    let beta = rng.uniform(-0.3, 0.0);
+    let rate = rng.uniform(0.2, 0.8) / l;
+    let law = rng.pick(&["newton", "poisson", "energetic"]);
+    let damping = if rng.uniform(0.0, 1.0) < 0.5 {
+        "[damping]\nmass_coefficient = 0.2\nstiffness_coefficient = 2e-5\n"
+    } else {
+        ""
+    };
+    let friction = if rng.uniform(0.0, 1.0) < 0.5 {
+        "[friction]\ncoulomb_torque = 0.02\nstatic_torque = 0.03\nviscous = 0.005\n"
+    } else {
+        ""
+    };
+    format!(
+        r#"
+[arm]
+length = {l}
+linear_density = 0.874
+youngs_modulus = 6.5e10
+area_moment = 2.67e-10
+hub_inertia = {hub}
+tip_mass = 0.55
+
+[object]
+mass = 0.0
+velocity = [0.0, 0.0]
+
+[pre_impact]
+joint_rate = {rate}
+
+[event]
+type = "impulse"
+
+[discretization]
+elements = {elements}
+
+[simulation]
+duration = 0.08
+sample_rate = 2000.0
+integrator = "exact"
+rtol = 1e-12
+atol = 1e-14
+
+{damping}{friction}
+[[stop]]
+kind = "wall"
+point = [{l}, {d}]
+normal = [{nx:e}, {ny:e}]
+restitution = {e}
+friction_coefficient = {mu}
+restitution_law = "{law}"
+"#,
+        hub = rng.uniform(0.05, 1.0),
+        elements = rng.pick(&[3usize, 4, 6, 10]),
+        nx = beta.sin(),
+        ny = -beta.cos(),
+        e = rng.uniform(0.0, 1.0),
+        mu = rng.uniform(0.0, 0.6),
+    )
+}
+
+#[test]
+fn random_wall_strikes_match_dop853_on_their_first_impacts() {
+    // The safe-step march must find the same first impacts as DOP853's dense output (a
+    // missed or spurious root shows as a different time or count); later sub-impacts part
+    // by ~10× per impact (module docs of `dynamics::recontact`), so two are compared.
+    let mut rng = common::Rng::new(0x5eed_0a11);
+    let mut trains = 0;
+    for case in 0..24 {
+        let text = random_wall(&mut rng);
+        eprintln!("case {case}");
+        let (exact, dop) = compare(&text, 1, 1e-12);
+        let (ie, id) = (&exact.summary.impacts, &dop.summary.impacts);
+        // (Measured: the first impacts 6e-15 s apart at most, the counts equal in every
+        // case — 1 to 54 impacts, some trains ending held on RADAU5.)
+        assert_eq!(ie.len(), id.len(), "case {case}");
+        if ie.len() >= 2 {
+            trains += 1;
+            assert!(
+                (ie[1].time - id[1].time).abs() < 1e-9,
+                "case {case}: second impact {} vs {}",
+                ie[1].time,
+                id[1].time
+            );
+        }
+    }
+    assert!(trains >= 4, "{trains} cases with more than one impact");
+}
+
+#[test]
+fn random_re_contacts_match_dop853_on_their_first_impacts() {
+    // `scenarios/recontact.toml` with a random ball (0.1–2 kg, radius 0–5 mm), restitution
+    // e ∈ [0, 0.8], tip speed 0.3–1 m/s, rotor 0.1–1 kg m², face 5–20 mm, 4 to 10 elements,
+    // for 0.1 s: the first re-contact at the same time as DOP853's (measured: 1e-13 s apart).
+    let base = shipped("recontact.toml").replace("duration = 0.3 ", "duration = 0.1 ");
+    let mut rng = common::Rng::new(0xba11);
+    let mut struck = 0;
+    for case in 0..12 {
+        let text = base
+            .replace("mass = 0.5 ", &format!("mass = {} ", rng.uniform(0.1, 2.0)))
+            .replace(
+                "radius = 0.0 ",
+                &format!("radius = {} ", rng.uniform(0.0, 0.005)),
+            )
+            .replace(
+                "restitution = 0.0 ",
+                &format!("restitution = {} ", rng.uniform(0.0, 0.8)),
+            )
+            .replace(
+                "joint_rate = 1.0482758620689655 ",
+                &format!("joint_rate = {} ", rng.uniform(0.3, 1.0) / 0.725),
+            )
+            .replace(
+                "hub_inertia = 0.5 ",
+                &format!("hub_inertia = {} ", rng.uniform(0.1, 1.0)),
+            )
+            .replace(
+                "face_half_width = 0.01 ",
+                &format!("face_half_width = {} ", rng.uniform(0.005, 0.02)),
+            )
+            .replace(
+                "elements = 10\n",
+                &format!("elements = {}\n", rng.pick(&[4usize, 6, 10])),
+            );
+        eprintln!("case {case}");
+        let exact = run(&with_integrator(&text, "exact"));
+        let dop = run(&with_integrator(&text, "dop853"));
+        let (se, sd) = (&exact.summary, &dop.summary);
+        assert!(se.failure.is_none() && sd.failure.is_none(), "case {case}");
+        assert!(
+            se.energy_balance_error < 1e-9,
+            "case {case}: {}",
+            se.energy_balance_error
+        );
+        assert!(se.momentum_balance_error < 1e-9, "case {case}");
+        eprintln!(
+            "impacts exact {} dop853 {}",
+            se.impacts.len(),
+            sd.impacts.len()
+        );
+        assert_eq!(se.impacts.is_empty(), sd.impacts.is_empty(), "case {case}");
+        if let (Some(a), Some(b)) = (se.impacts.first(), sd.impacts.first()) {
+            struck += 1;
+            eprintln!("first {:.15} vs {:.15}", a.time, b.time);
+            assert!(
+                (a.time - b.time).abs() < 1e-11,
+                "case {case}: {} vs {}",
+                a.time,
+                b.time
+            );
+            assert!(
+                (a.normal_impulse - b.normal_impulse).abs() < 1e-6 * b.normal_impulse.abs(),
+                "case {case}"
+            );
+        }
+    }
+    assert!(struck >= 4, "{struck} cases with a re-contact");
+}

@@ -91,7 +91,8 @@
 //! `tests/exact_contacts.rs`: the exact propagation (`linear`, held phases on RADAU5)
 //! against DOP853 at rtol 1e-12 on `scenarios/recontact.toml`, 0.1 s: the same 34 impacts,
 //! the first three at the same times to 3e-11 s (the held phases' RADAU5 error), energy
-//! balance 1.5e-10; with e = 0.3 over 0.3 s the same two rebounds.
+//! balance 1.5e-10; with e = 0.3 over 0.3 s the same two rebounds; over 12 random balls,
+//! restitutions, speeds, rotors, faces and meshes the first re-contacts 1e-13 s apart.
 
 use super::equations::ArmEquations;
 use super::settings::ObjectContact;

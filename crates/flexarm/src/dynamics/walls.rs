@@ -100,7 +100,9 @@
 //! the strike, 0.3 s: the same 48 impacts, the first four at the same times to 2e-13 s and
 //! impulses to 1e-11 relative, balances 3.7e-13 (energy) and 7.8e-15; a wall tangent to the
 //! tip's circle 1e-9 m beyond it is passed, 1e-9 m inside it struck at the closed form's
-//! time to 2e-13 s.
+//! time to 2e-13 s; over 24 random strikes (rotor, speed, tilted wall, e, μ, restitution
+//! law, mesh, damping, joint friction) the same impact counts as DOP853 (1 to 54), the
+//! first impacts 6e-15 s apart.
 
 use super::equations::{ArmEquations, Model};
 use super::settings::Wall;
