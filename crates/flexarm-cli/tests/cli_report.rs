@@ -322,10 +322,10 @@ fn the_finite_motion_converges_in_n_for_every_initial_state() {
     // The integrators: the paper scenario's runs and the linear mesh study by the exact
     // propagator (integrator = "auto"), and the wall strike of Section 10 too (its held
     // phases on RADAU5), the stiffened mesh study and the nonlinear models of Section 9 by
-    // RADAU5, the paper model of Section 9 and the re-contact of Section 11 by the DOP853
-    // their scenarios name.
-    let used = "the exact propagator in Sections 6, 7, 8, 9 and 10, RADAU5 in Sections 7 and \
-                9, DOP853 in Sections 9 and 11";
+    // RADAU5, the paper model of Section 9 by the DOP853 its scenario names, the re-contact
+    // of Section 11 by the exact propagator (its held phases on RADAU5).
+    let used = "the exact propagator in Sections 6, 7, 8, 9, 10 and 11, RADAU5 in Sections 7 \
+                and 9, DOP853 in Section 9";
     assert!(section(html, "about").contains(used));
     assert!(section(html, "parameters").contains(used));
 }
@@ -469,7 +469,10 @@ fn the_struck_ball_returns_onto_the_face_on_every_mesh() {
     let html = &report().html;
     let c = section(html, "recontact");
     assert!(c.contains("<h2>11. Re-contact: the object struck again</h2>"));
-    assert!(c.contains("scenarios/recontact.toml") && c.contains("DOP853"));
+    assert!(
+        c.contains("scenarios/recontact.toml")
+            && c.contains("every mode kept, by EXACT (its held phases on RADAU5)")
+    );
     assert!(section(html, "about").contains("scenarios/recontact.toml"));
     let value = |cell: &str| -> f64 {
         cell.parse()
@@ -505,8 +508,9 @@ fn the_struck_ball_returns_onto_the_face_on_every_mesh() {
         }
         // The balances close across the impacts.
         assert!(value(row[9]) < 1e-6 && value(row[10]) < 1e-6, "{row:?}");
+        // (The exact propagation steps only in its held phases, on RADAU5.)
         let steps: u64 = row[11].parse().unwrap_or_else(|_| panic!("{row:?}"));
-        assert!(steps > 0, "{row:?}");
+        assert!(steps > 0 || held == 0, "{row:?}");
     };
     // --quick: N = 10, one row: N, then the cells with the change against the previous N.
     let rows = table_rows(c);

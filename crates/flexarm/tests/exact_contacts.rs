@@ -401,3 +401,34 @@ fn random_re_contacts_match_dop853_on_their_first_impacts() {
     }
     assert!(struck >= 4, "{struck} cases with a re-contact");
 }
+
+#[test]
+fn re_contact_on_40_elements_with_every_mode_matches_dop853() {
+    // Beyond 20 elements the exact propagator keeps the lowest 40 modes by default. Its
+    // projection of the state after the plastic strike is the reduced model's (Galerkin)
+    // state, whose face moves 1.6e-3 m/s towards the ball: the reduced model strikes it
+    // again at once (1.7e-12 s, Λn = 3.9e-4 N s, where the FE model's first return comes at
+    // 4.0e-8 s with 5.1e-8 N s), and its later sub-impacts differ (module docs of
+    // `dynamics::exact`, "Fine meshes"). With every mode kept the exact propagation gives
+    // DOP853's own train.
+    let text = shipped("recontact.toml")
+        .replace("duration = 0.3 ", "duration = 0.002 ")
+        .replace("elements = 10\n", "elements = 40\n");
+    let full = text.replace("[simulation]\n", "[simulation]\nmodes = 100000\n");
+    let exact = run(&with_integrator(&full, "exact"));
+    let dop = run(&with_integrator(&text, "dop853"));
+    assert_eq!(exact.summary.modes, None);
+    let pairs = exact.summary.impacts.iter().zip(&dop.summary.impacts);
+    for (k, (a, b)) in pairs.take(3).enumerate() {
+        eprintln!("impact {k}: {:e} vs {:e} s", a.time, b.time);
+        // (Measured: 1e-15 s at the first, 3e-12 s after the held phases on RADAU5.)
+        assert!(
+            (a.time - b.time).abs() < 1e-10,
+            "impact {k}: {a:?} vs {b:?}"
+        );
+        assert!(
+            (a.normal_impulse - b.normal_impulse).abs() < 1e-5 * b.normal_impulse,
+            "impact {k}: {a:?} vs {b:?}"
+        );
+    }
+}

@@ -43,7 +43,7 @@
 //! | `simulation.initial_state` | – | "continuous", "finite_element", "projected" | "projected" (the finite motion converges at order ≈ 4 in N; "continuous", the paper's choice, at order 1) |
 //! | `simulation.max_step` | s | > 0; refused with `integrator = "exact"` (except with a wall or re-contact, as rtol) | the whole span |
 //! | `simulation.max_steps` | – | integer in [1, 10¹²]; the integrators' step budget for the whole run (accepted and rejected steps), exceeding it stops the run with a failure naming the key; refused with `integrator = "exact"` (except with a wall or re-contact, as rtol) | 10⁷ |
-//! | `simulation.modes` | – | integer in [1, 2·10⁷]; flexible modes kept by the exact propagator per joint mode (modal truncation; all of them when at least the mesh's count); refused when the scenario does not run the exact propagator | all up to 20 elements, the lowest 40 beyond |
+//! | `simulation.modes` | – | integer in [1, 2·10⁷]; flexible modes kept by the exact propagator per joint mode (modal truncation; all of them when at least the mesh's count; with re-contact after a plastic strike keep them all: the reduced model's sub-impacts differ, [`crate::dynamics::exact`]); refused when the scenario does not run the exact propagator | all up to 20 elements, the lowest 40 beyond |
 //! | `friction.coulomb_torque` | N m | ≥ 0 | required in `[friction]` |
 //! | `friction.static_torque` | N m | ≥ coulomb_torque | coulomb_torque |
 //! | `friction.viscous` | N m s/rad | ≥ 0 | 0 |

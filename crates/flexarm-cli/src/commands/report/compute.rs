@@ -3,7 +3,9 @@
 //! pool.
 
 use anyhow::{Context, Result, anyhow};
-use flexarm::dynamics::{FiniteMotion, InitialState, Integrator, Model, SimulationRun, simulate};
+use flexarm::dynamics::{
+    FiniteMotion, InitialState, Integrator, Model, SimulationRun, SimulationSettings, simulate,
+};
 use flexarm::impulse::convergence::{ConvergenceStudy, study};
 use flexarm::impulse::{Contact, Detachment, ImpulseProblem, Outcome, solve_continuous, solve_fe};
 use flexarm::modes::{FeProblem, ModalBeam, Root, fe_modes, natural_frequencies};
@@ -35,10 +37,11 @@ pub const WALL_DURATION: f64 = 0.3;
 pub const RECONTACT_SCENARIO: &str = include_str!("../../../../../scenarios/recontact.toml");
 
 /// Element counts of the re-contact study (with `--quick`, the first
-/// [`QUICK_RECONTACT_COUNTS`] of them). The scenario's DOP853 takes about four times the
-/// steps per doubling of N (measured at rtol = 1e-10 over 0.3 s, one core: 1.2 s at
-/// N = 10, 9 s at N = 20, 59 s at N = 40), so the report stops at N = 20.
-pub const RECONTACT_COUNTS: [usize; 2] = [10, 20];
+/// [`QUICK_RECONTACT_COUNTS`] of them), every mode kept. The scenario's exact propagation
+/// (its held phases on RADAU5) takes 0.13, 0.33 and 1.6 s on N = 10, 20 and 40 (0.3 s of
+/// motion, one core, release build; 5.2 s on 80); DOP853 took about four times the steps
+/// per doubling of N (1.2 s at N = 10, 9 s at N = 20, 59 s at N = 40).
+pub const RECONTACT_COUNTS: [usize; 3] = [10, 20, 40];
 
 /// How many of [`RECONTACT_COUNTS`] the re-contact study runs with `--quick`.
 pub const QUICK_RECONTACT_COUNTS: usize = 1;
@@ -558,7 +561,15 @@ fn recontact(s: &Scenario, quick: bool) -> Result<RecontactStudy> {
                     label: format!("re-contact, N = {elements}"),
                     problem: s.problem.clone(),
                     elements,
-                    motion,
+                    // Every mode: a truncated basis (the default beyond 20 elements) lacks
+                    // the high modes that make the sub-impacts' fine structure.
+                    motion: FiniteMotion {
+                        settings: SimulationSettings {
+                            modes: Some(2 * elements + 1),
+                            ..motion.settings
+                        },
+                        ..motion
+                    },
                 },
             )
         })

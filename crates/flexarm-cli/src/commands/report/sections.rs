@@ -2535,20 +2535,25 @@ fn per_count(counts: &[usize], values: &[String], unit: &str) -> String {
 /// The methods of `runs`, each once in order of first use, upper case (an exact run with
 /// held-contact phases says so).
 fn methods_of<'a>(runs: impl IntoIterator<Item = &'a Run>) -> Vec<String> {
-    let mut methods: Vec<String> = Vec::new();
+    let mut methods: Vec<(String, bool)> = Vec::new();
     for run in runs {
         let s = &run.run.summary;
-        let m = s.integrator.to_uppercase()
-            + if s.radau5_phases > 0 {
-                " (its held phases on RADAU5)"
-            } else {
-                ""
-            };
-        if !methods.contains(&m) {
-            methods.push(m);
+        let (name, held) = (s.integrator.to_uppercase(), s.radau5_phases > 0);
+        match methods.iter_mut().find(|(m, _)| *m == name) {
+            Some((_, h)) => *h |= held,
+            None => methods.push((name, held)),
         }
     }
     methods
+        .into_iter()
+        .map(|(m, held)| {
+            if held {
+                m + " (its held phases on RADAU5)"
+            } else {
+                m
+            }
+        })
+        .collect()
 }
 
 /// 10. The wall strike: trains of sub-impacts, and their convergence in N.
@@ -3167,8 +3172,9 @@ pub fn recontact(r: &Results) -> Result<String> {
          the face g = e<sub>⊥</sub>·(c − r) − R falling through 0 and resolved by the impact \
          process in the normal impulse Λ<sub>n</sub>; a rebound slower than {} m/s, or one \
          that would return within {} s, is plastic and holds the ball on the face until the \
-         face's force would pull. Simulated: the first {} s on N = {} elements, by {} \
-         (<code>integrator = \"{}\"</code>, rtol = {}, atol = {}, {} samples/s); the \
+         face's force would pull. Simulated: the first {} s on N = {} elements, every mode \
+         kept, by {} (<code>integrator = \"{}\"</code>, rtol = {}, atol = {}, {} \
+         samples/s); the \
          variant with e = {} (at the strike and in the re-contacts) on N = {}.</p>\n",
         short(l, 6),
         short(arm.tip_mass, 6),
@@ -3257,12 +3263,20 @@ pub fn recontact(r: &Results) -> Result<String> {
             .join(", ")
     );
     if let [first, .., last] = stats.as_slice() {
+        // The exact propagation steps only in its held phases (on RADAU5); an integrator's
+        // work is what bounds the study's meshes.
+        let exact = stats
+            .iter()
+            .all(|s| s.run.run.summary.integrator == "exact");
         let _ = writeln!(
             body,
-            "<p class=\"note\">{}'s accepted steps grow ×{} from N = {} to {} (column \
-             “steps accepted”), its work faster still; the study stops at N = {} to keep the \
-             report's cost.</p>",
-            and_list(&methods),
+            "<p class=\"note\">{} grow ×{} from N = {} to {} (column “steps \
+             accepted”){}.</p>",
+            if exact {
+                "The accepted steps of the exact propagation's held phases on RADAU5".to_string()
+            } else {
+                format!("{}'s accepted steps", and_list(&methods))
+            },
             short(
                 last.run.run.summary.accepted_steps as f64
                     / first.run.run.summary.accepted_steps.max(1) as f64,
@@ -3270,7 +3284,14 @@ pub fn recontact(r: &Results) -> Result<String> {
             ),
             first.elements,
             last.elements,
-            last.elements
+            if exact {
+                String::new()
+            } else {
+                format!(
+                    ", its work faster still; the study stops at N = {} to keep the report's cost",
+                    last.elements
+                )
+            }
         );
     }
     body.push_str(&failure_note(&all_runs));

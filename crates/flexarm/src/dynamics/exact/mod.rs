@@ -93,6 +93,21 @@
 //! torque), which would mainly improve the root moment after a torque jump (0.1 % rms of
 //! its peak at 30 of 80 modes).
 //!
+//! Contacts on a truncated basis: an impact's impulse at the tip excites every mode, and
+//! the projection after it keeps only the low ones, so the reduced model's end effector
+//! does not move as the FE model's does. On a wall strike with e = 0.5 that is harmless
+//! (40 and 80 elements, 40 modes: the first five impacts at the full basis's times to
+//! 1e-9 s, Σ Λn to 1e-6 relative); after a *plastic* impact it is not: on
+//! `scenarios/recontact.toml` at 40 elements the projected face approaches the ball at
+//! 1.6e-3 m/s, the reduced model strikes it again at once (1.7e-12 s, 3.9e-4 N s, where
+//! the FE model's first return is 5.1e-8 N s at 4.0e-8 s) and its sub-impacts differ
+//! (107 against 275 in 0.3 s). Forcing the projection to keep the contact's gap rate
+//! (tried: the smallest change of η̇ along the gap's Jacobian) moves the impulse's local
+//! velocity into the low modes and spoils the wall strike (its second impact 5.6e-4 s
+//! late), so it is not done; the report's re-contact study keeps every mode
+//! (`[simulation] modes`), and `tests/exact_contacts.rs` checks that with every mode kept
+//! the exact propagation gives DOP853's train on 40 elements.
+//!
 //! # Quadratures and balances
 //! The driver's W = ∫(τ q̇1 − ḋᵀCḋ) and A = ∫τ are computed in closed form too, not from
 //! the energy: ∫τ is the integral of an affine functional of z (∫e^{λτ} = (e^{λτ} − 1)/λ);
