@@ -44,27 +44,27 @@
 //! quiet window after a restart of the linear signals.
 
 use super::modal::C64;
-use super::{EVENT_TOL, MAX_MARCH_STEPS, Signal, fill_exps, safe_step};
+use super::{EVENT_TOL, MAX_MARCH_STEPS, Signal, fill_exps, flight_at, safe_step};
+use crate::dynamics::recontact::{self, Flight};
+use crate::dynamics::settings::{ObjectContact, Wall};
+use crate::dynamics::walls::Tip;
 use crate::integrate::Direction;
 use crate::integrate::events::{brent, crosses};
 
 use super::ExactError;
 
-/// What a gap measures.
+/// What a gap measures (its formulas are those of [`crate::dynamics::walls`] and
+/// [`crate::dynamics::recontact`], which the integrators use too).
 #[derive(Debug, Clone, Copy)]
 pub(super) enum GapKind {
-    /// A wall through `point` with unit normal `normal`; `length` the link's l.
-    Wall {
-        normal: [f64; 2],
-        point: [f64; 2],
-        length: f64,
-    },
-    /// The free object in straight flight from `position` (at the phase start) with
-    /// `velocity`; `radius` the sphere's.
+    /// A wall; `length` the link's l, m.
+    Wall { wall: Wall, length: f64 },
+    /// The free object in straight flight from `flight` (at the phase start); `length`
+    /// the link's l, m.
     Object {
-        position: [f64; 2],
-        velocity: [f64; 2],
-        radius: f64,
+        flight: Flight,
+        contact: ObjectContact,
+        length: f64,
     },
 }
 
@@ -76,55 +76,36 @@ pub(super) struct Gap {
     pub offset: f64,
 }
 
-fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
-}
-
 impl GapKind {
     /// G at phase time τ for (q1, q6).
     fn value(&self, tau: f64, q1: f64, q6: f64) -> f64 {
-        let (s, c) = q1.sin_cos();
-        match *self {
-            GapKind::Wall {
-                normal,
-                point,
-                length,
-            } => {
-                let r = [length * c - q6 * s, length * s + q6 * c];
-                dot(normal, [r[0] - point[0], r[1] - point[1]])
-            }
+        match self {
+            GapKind::Wall { wall, length } => Tip::new(*length, q1, q6).gap(wall),
             GapKind::Object {
-                position,
-                velocity,
-                radius,
-            } => {
-                let x = [
-                    position[0] + velocity[0] * tau,
-                    position[1] + velocity[1] * tau,
-                ];
-                -s * x[0] + c * x[1] - q6 - radius
-            }
+                flight,
+                contact,
+                length,
+            } => recontact::gap(
+                &Tip::new(*length, q1, q6),
+                contact,
+                flight_at(flight, tau).position,
+            ),
         }
     }
 
     /// Ġ at phase time τ for (q1, q6, q̇1, q̇6).
     fn rate(&self, tau: f64, q1: f64, q6: f64, q1dot: f64, q6dot: f64) -> f64 {
-        let (s, c) = q1.sin_cos();
-        let (axial, transverse) = ([c, s], [-s, c]);
-        match *self {
-            GapKind::Wall { normal, length, .. } => {
-                let (na, nt) = (dot(normal, axial), dot(normal, transverse));
-                (length * nt - q6 * na) * q1dot + nt * q6dot
+        match self {
+            GapKind::Wall { wall, length } => {
+                let (a1, a2) = Tip::new(*length, q1, q6).gap_jacobian(wall);
+                a1 * q1dot + a2 * q6dot
             }
-            GapKind::Object {
-                position, velocity, ..
-            } => {
-                let x = [
-                    position[0] + velocity[0] * tau,
-                    position[1] + velocity[1] * tau,
-                ];
-                -dot(axial, x) * q1dot + dot(transverse, velocity) - q6dot
-            }
+            GapKind::Object { flight, length, .. } => recontact::gap_rate(
+                &Tip::new(*length, q1, q6),
+                &flight_at(flight, tau),
+                q1dot,
+                q6dot,
+            ),
         }
     }
 
@@ -142,19 +123,14 @@ impl GapKind {
         a1: f64,
         a6: f64,
     ) -> (f64, f64, f64) {
-        match *self {
+        match self {
             GapKind::Wall { length, .. } => {
                 let u = length.hypot(q6_max);
                 (u, 1.0, u * (a1 + r1 * r1) + 2.0 * r1 * r6 + a6)
             }
-            GapKind::Object {
-                position, velocity, ..
-            } => {
-                let x = [
-                    position[0] + velocity[0] * tau,
-                    position[1] + velocity[1] * tau,
-                ];
-                let speed = velocity[0].hypot(velocity[1]);
+            GapKind::Object { flight, .. } => {
+                let x = flight_at(flight, tau).position;
+                let speed = flight.velocity[0].hypot(flight.velocity[1]);
                 let c_max = x[0].hypot(x[1]) + speed * span;
                 (c_max, 1.0, c_max * (a1 + r1 * r1) + 2.0 * speed * r1 + a6)
             }

@@ -864,8 +864,7 @@ impl ExactPropagator {
             gaps.push(Gap {
                 index: WALL_EVENT,
                 kind: GapKind::Wall {
-                    normal: wall.normal,
-                    point: wall.point,
+                    wall,
                     length: sys.eq.mesh().length,
                 },
                 offset: sys.wall_offset,
@@ -878,9 +877,9 @@ impl ExactPropagator {
             gaps.push(Gap {
                 index: OBJECT_EVENT,
                 kind: GapKind::Object {
-                    position: f.position,
-                    velocity: f.velocity,
-                    radius: contact.radius,
+                    flight: f,
+                    contact,
+                    length: sys.eq.mesh().length,
                 },
                 offset: sys.object_offset,
             });
