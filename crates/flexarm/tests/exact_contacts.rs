@@ -141,14 +141,7 @@ fn tangent_wall(clearance: f64) -> String {
     let r = 0.725 + clearance;
     format!(
         r#"
-[arm]
-length = 0.725
-linear_density = 0.874
-youngs_modulus = 6.5e10
-area_moment = 2.67e-10
-hub_inertia = 0.5
-tip_mass = 0.55
-
+{arm}
 [object]
 mass = 0.0
 velocity = [0.0, 0.0]
@@ -172,6 +165,7 @@ normal = [{nx:e}, {ny:e}]
 restitution = 0.5
 friction_coefficient = 0.0
 "#,
+        arm = common::paper_link(0.5, 0.0),
         px = r * c,
         py = r * s,
         nx = -c,
@@ -256,16 +250,11 @@ fn random_wall(rng: &mut common::Rng) -> String {
     } else {
         ""
     };
+    // (The order of the draws fixes the cases the test's comments describe.)
+    let hub = rng.uniform(0.05, 1.0);
     format!(
         r#"
-[arm]
-length = {l}
-linear_density = 0.874
-youngs_modulus = 6.5e10
-area_moment = 2.67e-10
-hub_inertia = {hub}
-tip_mass = 0.55
-
+{arm}
 [object]
 mass = 0.0
 velocity = [0.0, 0.0]
@@ -295,7 +284,7 @@ restitution = {e}
 friction_coefficient = {mu}
 restitution_law = "{law}"
 "#,
-        hub = rng.uniform(0.05, 1.0),
+        arm = common::paper_link(hub, 0.0),
         elements = rng.pick(&[3usize, 4, 6, 10]),
         nx = beta.sin(),
         ny = -beta.cos(),

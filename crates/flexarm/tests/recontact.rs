@@ -209,15 +209,7 @@ fn strike(integrator: &str, event: &str) -> String {
 fn strike_mass(integrator: &str, event: &str, mass: f64) -> String {
     format!(
         r#"
-[arm]
-length = 0.725
-linear_density = 0.874
-youngs_modulus = 6.5e10
-area_moment = 2.67e-10
-hub_inertia = 0.5
-tip_mass = 0.55
-face_half_width = 0.05
-
+{arm}
 [object]
 mass = {mass}
 velocity = [0.0, 0.0]
@@ -235,7 +227,8 @@ integrator = "{integrator}"
 initial_state = "finite_element"
 rtol = 1e-10
 atol = 1e-12
-"#
+"#,
+        arm = common::paper_link(0.5, 0.05)
     )
 }
 
@@ -419,15 +412,7 @@ fn random_re_contact_runs_close_their_balances_and_never_pass_the_face() {
         };
         let text = format!(
             r#"
-[arm]
-length = 0.725
-linear_density = 0.874
-youngs_modulus = 6.5e10
-area_moment = 2.67e-10
-hub_inertia = 0.05
-tip_mass = 0.55
-face_half_width = {width}
-
+{arm}
 [object]
 mass = {mass}
 velocity = [0.0, 0.0]
@@ -456,7 +441,8 @@ torque = {torque}
 mass_coefficient = 0.2
 stiffness_coefficient = 2e-5
 
-{friction}"#
+{friction}"#,
+            arm = common::paper_link(0.05, width)
         );
         let r = run(&text);
         let s = &r.summary;

@@ -148,14 +148,7 @@ fn rigid_link_impacts_follow_the_geometric_series_and_end_held_at_its_limit() {
 fn strike(model: &str, integrator: &str, wall: &str) -> String {
     format!(
         r#"
-[arm]
-length = 0.725
-linear_density = 0.874
-youngs_modulus = 6.5e10
-area_moment = 2.67e-10
-hub_inertia = 0.5
-tip_mass = 0.55
-
+{arm}
 [object]
 mass = 0.0
 velocity = [0.0, 0.0]
@@ -182,7 +175,8 @@ kind = "wall"
 point = [0.0, 0.01]
 normal = [0.0, -1.0]
 {wall}
-"#
+"#,
+        arm = common::paper_link(0.5, 0.0)
     )
 }
 

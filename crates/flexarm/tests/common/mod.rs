@@ -143,3 +143,18 @@ pub fn run(text: &str) -> SimulationRun {
     let s = scenario(text);
     simulate(&s.problem, s.elements, &s.motion, &mut |_| {}).expect("runs")
 }
+
+/// The `[arm]` table of the paper's link and end effector (l = 0.725 m, ρA = 0.874 kg/m,
+/// E = 6.5e10 Pa, I = 2.67e-10 m⁴, m_e = 0.55 kg) on a rotor of `hub_inertia` kg m², with
+/// an end-effector face of half-width `face_half_width` m (the key left out when 0).
+pub fn paper_link(hub_inertia: f64, face_half_width: f64) -> String {
+    let face = if face_half_width != 0.0 {
+        format!("face_half_width = {face_half_width}\n")
+    } else {
+        String::new()
+    };
+    format!(
+        "[arm]\nlength = 0.725\nlinear_density = 0.874\nyoungs_modulus = 6.5e10\n\
+         area_moment = 2.67e-10\nhub_inertia = {hub_inertia}\ntip_mass = 0.55\n{face}"
+    )
+}
