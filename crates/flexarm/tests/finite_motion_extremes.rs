@@ -110,6 +110,73 @@ fn every_propagator_finds_the_same_true_peak() {
     }
 }
 
+/// The summary's maxima over the samples, recomputed from the returned samples.
+fn maxima_of(r: &SimulationRun) -> [f64; 7] {
+    let s = &r.summary;
+    let max_abs = |f: &dyn Fn(&flexarm::dynamics::Sample) -> f64| {
+        r.samples.iter().map(f).fold(0.0f64, |m, v| m.max(v.abs()))
+    };
+    let e_scale = s
+        .initial_energy
+        .abs()
+        .max(max_abs(&|x| x.kinetic_energy + x.strain_energy))
+        .max(f64::MIN_POSITIVE);
+    let h_scale = max_abs(&|x| x.angular_momentum).max(f64::MIN_POSITIVE);
+    [
+        max_abs(&|x| x.kinetic_energy + x.strain_energy - s.initial_energy) / e_scale,
+        max_abs(&|x| x.energy_balance) / e_scale,
+        max_abs(&|x| x.angular_momentum - s.initial_angular_momentum) / h_scale,
+        max_abs(&|x| x.momentum_balance) / h_scale,
+        max_abs(&|x| x.tip_deflection),
+        max_abs(&|x| x.root_moment),
+        max_abs(&|x| x.tip_shear),
+    ]
+}
+
+#[test]
+fn the_summary_maxima_are_those_of_the_samples() {
+    // The driver takes the drifts, balance errors and sampled extremes as the samples come
+    // (one pass); they must be the maxima over the returned samples, to the bit, for the
+    // exact propagator (samples assembled as outputs) and an integrator (from states),
+    // over stick/slip switches and with a truncated basis (its booked losses).
+    let mut runs = vec![
+        run(&paper_with(
+            "duration = 2.0
+integrator = \"exact\"",
+        )),
+        run(&paper_with(
+            "duration = 0.5
+integrator = \"dop853\"",
+        )),
+    ];
+    let mut fine = paper_with(
+        "duration = 0.5
+integrator = \"exact\"",
+    );
+    fine.elements = 30;
+    runs.push(run(&fine));
+    for r in &runs {
+        let s = &r.summary;
+        let reported = [
+            s.energy_drift,
+            s.energy_balance_error,
+            s.momentum_drift,
+            s.momentum_balance_error,
+            s.peak_tip_deflection_sampled,
+            s.peak_root_moment_sampled,
+            s.peak_tip_shear_sampled,
+        ];
+        assert_eq!(
+            reported.map(f64::to_bits),
+            maxima_of(r).map(f64::to_bits),
+            "{}: {reported:?} against {:?}",
+            s.integrator,
+            maxima_of(r)
+        );
+        assert!(s.samples == r.samples.len() && s.samples > 200);
+    }
+}
+
 /// The Kane–Ryan–Banerjee spin-up with `model` and `duration`.
 fn kane(model: &str, duration: f64) -> SimulationRun {
     let text = std::fs::read_to_string(

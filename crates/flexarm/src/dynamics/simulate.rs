@@ -73,7 +73,7 @@ use crate::integrate::{
     Direction, IntegrateError, Method, OdeSystem, Options, Radau5Options, SampleClock, Stats,
     Stepper, Stop,
 };
-use crate::model::{ObjectInertia, to_inertial};
+use crate::model::{ObjectInertia, rotate_to_inertial, to_inertial};
 use serde::Serialize;
 use std::time::Instant;
 use thiserror::Error;
@@ -1447,39 +1447,43 @@ pub fn simulate(
         )?),
     };
     let mut clock = SampleClock::new(0.0, 1.0 / settings.sample_rate, settings.duration)?;
-    let mut samples: Vec<Sample> =
-        Vec::with_capacity((settings.duration * settings.sample_rate) as usize + 2);
-    // Sample times and states (flat: no allocation per sample) or outputs of one `advance`.
-    let mut raw: Vec<(f64, Option<ArmOutputs>)> = Vec::new();
+    let mut log = SampleLog {
+        samples: Vec::with_capacity((settings.duration * settings.sample_rate) as usize + 2),
+        reference: (energy0, momentum0),
+        ..SampleLog::default()
+    };
+    // The sample times and states (flat: no allocation per sample) of one `advance` of an
+    // integrator, whose outputs need `sys` (lent to the propagator meanwhile).
+    let mut raw_t: Vec<f64> = Vec::new();
     let mut raw_y: Vec<f64> = Vec::new();
     let dim = y.len();
     let mut events = 0u64;
-    // The continuous-time extremes (`dynamics::peaks`): a copy of the system evaluates the
-    // outputs on the integrators' steps while `sys` is lent to the propagator.
-    let mut peaks = PeakSearch::default();
+    // A copy of the system evaluates the outputs on the integrators' steps (the
+    // continuous-time extremes, `dynamics::peaks`) and assembles the samples a propagator
+    // emits as outputs (the exact one) while `sys` is lent to the propagator.
     let mut probe = sys.clone();
     let mut probe_y = vec![0.0; dim];
     // The smallest hub inertia ratio at a sample, and its time (the nonlinear models).
     let mut lowest_inertia_ratio = (1.0f64, 0.0f64);
-    // The largest overshoot of a joint stop at a sample, rad, and its time.
-    let mut deepest_penetration = (0.0f64, 0.0f64);
     let mut last_progress = Instant::now();
     let mut reached = 0.0f64;
 
-    // The deepest penetration of the wall by the tip at a sample, m, and its time; the
-    // same for the object and the face.
-    let mut deepest_wall = (0.0f64, 0.0f64);
-    let mut deepest_object = (0.0f64, 0.0f64);
-
     while failure.is_none() {
-        raw.clear();
+        raw_t.clear();
         raw_y.clear();
         probe.joint = sys.joint;
         probe.on_wall = sys.on_wall;
         probe.on_object = sys.on_object;
+        probe.object_gone = sys.object_gone;
         propagator.set_step_budget(settings.max_steps.saturating_sub(propagator.stats().steps));
         let phase_start = propagator.time();
-        let first_sample = samples.len();
+        let first_sample = log.samples.len();
+        // What a truncation dropped (booked at the phase start, before these samples)
+        // counts as removed from E(0) and H(0) in the balances.
+        let (lost_e, lost_h) =
+            truncation_of(&*propagator, &spare).map_or((0.0, 0.0), |(_, e, h)| (e, h));
+        let base = (energy0 - lost_e, momentum0 - lost_h);
+        let impact_count = impacts.len();
         let mut emitted = 0u32;
         let stop = propagator.advance(&mut sys, &mut clock, &mut |t, e| {
             // Progress inside a phase too (a long run may have one), at most every
@@ -1494,77 +1498,38 @@ pub fn simulate(
             }
             match e {
                 Emitted::State(yy) => {
-                    raw.push((t, None));
+                    raw_t.push(t);
                     raw_y.extend_from_slice(yy);
                 }
-                Emitted::Outputs(o) => raw.push((t, Some(o))),
+                Emitted::Outputs(o) => {
+                    // (An `advance` emits states or outputs, never both: the samples stay
+                    // in time order.)
+                    debug_assert!(raw_t.is_empty());
+                    log.take(&probe, t, &o, &st, base, impact_count);
+                }
                 Emitted::Step { end, dense } => {
-                    step_peaks(&mut peaks, &mut probe, &mut probe_y, t, end, dense);
+                    step_peaks(&mut log.peaks, &mut probe, &mut probe_y, t, end, dense);
                 }
             }
         });
-        let mut states = raw_y.chunks_exact(dim);
-        // What a truncation dropped (booked at the phase start, before these samples)
-        // counts as removed from E(0) and H(0) in the balances.
-        let (lost_e, lost_h) =
-            truncation_of(&*propagator, &spare).map_or((0.0, 0.0), |(_, e, h)| (e, h));
-        for &(t, o) in &raw {
-            let o = match o {
-                Some(o) => o,
-                None => {
-                    let y = states.next().expect("one state per sample");
-                    let ratio = if sys.cable.is_some() {
-                        1.0
-                    } else {
-                        sys.eq.hub_inertia_ratio(&y[..n])
-                    };
-                    if ratio < lowest_inertia_ratio.0 || ratio.is_nan() {
-                        lowest_inertia_ratio = (ratio, t);
-                    }
-                    arm_outputs(&mut sys, t, y)
-                }
+        for (&t, y) in raw_t.iter().zip(raw_y.chunks_exact(dim)) {
+            let ratio = if sys.cable.is_some() {
+                1.0
+            } else {
+                sys.eq.hub_inertia_ratio(&y[..n])
             };
-            let s = sample(
-                &sys,
-                t,
-                &o,
-                &st,
-                (energy0 - lost_e, momentum0 - lost_h),
-                impacts.len(),
-            );
-            if let Some(stop) = sys.stop {
-                // A stop the hub has passed (an impact the event search missed).
-                for side in [StopSide::Max, StopSide::Min] {
-                    if let Some(gap) = stop.gap(side, s.joint_angle) {
-                        if -gap > deepest_penetration.0 {
-                            deepest_penetration = (-gap, t);
-                        }
-                    }
-                }
+            if ratio < lowest_inertia_ratio.0 || ratio.is_nan() {
+                lowest_inertia_ratio = (ratio, t);
             }
-            if let Some(wall) = sys.wall {
-                let gap = Tip::new(o.tip_axial, s.joint_angle, s.tip_deflection).gap(&wall);
-                if -gap > deepest_wall.0 {
-                    deepest_wall = (-gap, t);
-                }
-            }
-            if let (Some(c), Some(f), false) = (sys.object, o.object, sys.object_gone) {
-                let tip = Tip::new(o.tip_axial, s.joint_angle, s.tip_deflection);
-                let (_, along) = recontact::face_coordinates(&tip, f.position);
-                let gap = recontact::gap(&tip, &c, f.position);
-                if recontact::on_face(&c, along) && -gap > deepest_object.0 {
-                    deepest_object = (-gap, t);
-                }
-            }
-            peaks.record(t, [s.tip_deflection, s.root_moment, s.tip_shear]);
-            samples.push(s);
+            let o = arm_outputs(&mut sys, t, y);
+            log.take(&sys, t, &o, &st, base, impact_count);
         }
         phase_peaks(
-            &mut peaks,
+            &mut log.peaks,
             &mut *propagator,
             &sys,
             phase_start,
-            &samples[first_sample..],
+            &log.samples[first_sample..],
         );
         progress(propagator.time());
         // The step budget counts every phase: each advance may take what is left of it.
@@ -1796,18 +1761,19 @@ pub fn simulate(
         None => propagator.stats(),
     };
     let truncation = truncation_of(&*propagator, &spare);
+    let SampleLog {
+        samples,
+        peaks,
+        deepest_penetration,
+        deepest_wall,
+        deepest_object,
+        maxima,
+        ..
+    } = log;
     let last = samples.last().copied();
-    let max_abs = |f: fn(&Sample) -> f64| samples.iter().map(f).fold(0.0f64, |m, v| m.max(v.abs()));
-    let e_scale = energy0
-        .abs()
-        .max(max_abs(|s| s.kinetic_energy + s.strain_energy))
-        .max(f64::MIN_POSITIVE);
-    let h_scale = max_abs(|s| s.angular_momentum).max(f64::MIN_POSITIVE);
-    let sampled_peaks = [
-        max_abs(|s| s.tip_deflection),
-        max_abs(|s| s.root_moment),
-        max_abs(|s| s.tip_shear),
-    ];
+    let e_scale = energy0.abs().max(maxima.energy).max(f64::MIN_POSITIVE);
+    let h_scale = maxima.momentum.max(f64::MIN_POSITIVE);
+    let sampled_peaks = maxima.peaks;
     // Every sample is a value of the continuous motion: the extremes are never below them.
     let true_peaks: [f64; 3] = std::array::from_fn(|k| peaks.value[k].max(sampled_peaks[k]));
     let mut warnings = Vec::new();
@@ -1946,19 +1912,11 @@ pub fn simulate(
         impacts,
         initial_energy: energy0,
         final_energy: last.map_or(energy0, |s| s.kinetic_energy + s.strain_energy),
-        energy_drift: samples
-            .iter()
-            .map(|s| (s.kinetic_energy + s.strain_energy - energy0).abs())
-            .fold(0.0, f64::max)
-            / e_scale,
-        energy_balance_error: max_abs(|s| s.energy_balance) / e_scale,
+        energy_drift: maxima.energy_drift / e_scale,
+        energy_balance_error: maxima.energy_balance / e_scale,
         initial_angular_momentum: momentum0,
-        momentum_drift: samples
-            .iter()
-            .map(|s| (s.angular_momentum - momentum0).abs())
-            .fold(0.0, f64::max)
-            / h_scale,
-        momentum_balance_error: max_abs(|s| s.momentum_balance) / h_scale,
+        momentum_drift: maxima.momentum_drift / h_scale,
+        momentum_balance_error: maxima.momentum_balance / h_scale,
         failure,
         warnings,
     };
@@ -2585,8 +2543,10 @@ fn phase_peaks(
     let Some((x0, d0, a0)) = eval(t0) else {
         return;
     };
-    let mut grid = vec![(t0, x0)];
-    let mut tip = vec![(d0, Some(a0))];
+    let mut grid = Vec::with_capacity(phase_samples.len() + 2);
+    let mut tip = Vec::with_capacity(phase_samples.len() + 2);
+    grid.push((t0, x0));
+    tip.push((d0, Some(a0)));
     for s in phase_samples {
         if s.t > grid[grid.len() - 1].0 {
             grid.push((s.t, [s.tip_deflection, s.root_moment, s.tip_shear]));
@@ -2607,6 +2567,110 @@ fn phase_peaks(
     }
 }
 
+/// The samples of a run and what the driver watches at them.
+#[derive(Debug, Default)]
+struct SampleLog {
+    samples: Vec<Sample>,
+    /// The continuous-time extremes (`dynamics::peaks`).
+    peaks: PeakSearch,
+    /// The largest overshoot of a joint stop at a sample, rad, and its time.
+    deepest_penetration: (f64, f64),
+    /// The deepest penetration of the wall by the tip at a sample, m, and its time; the
+    /// same for the object and the face.
+    deepest_wall: (f64, f64),
+    deepest_object: (f64, f64),
+    /// The last joint angle a sample turned by, with its (sin, cos): a stuck joint keeps
+    /// its angle over many samples.
+    turn: Option<(f64, (f64, f64))>,
+    /// E(0) (J) and H(0) (kg m²/s) of the drifts.
+    reference: (f64, f64),
+    maxima: Maxima,
+}
+
+/// The summary's maxima over the samples, taken as they come (one pass, while each
+/// sample is in cache).
+#[derive(Debug, Default, Clone, Copy)]
+struct Maxima {
+    /// max |E| (kinetic + strain), J; max |H|, kg m²/s.
+    energy: f64,
+    momentum: f64,
+    /// max |x| of the tip deflection, the root moment and the tip shear.
+    peaks: [f64; 3],
+    /// max |E − E(0)|, |H − H(0)|, and of the balance columns.
+    energy_drift: f64,
+    momentum_drift: f64,
+    energy_balance: f64,
+    momentum_balance: f64,
+}
+
+impl SampleLog {
+    /// Takes the sample at t with outputs `o` (`sys` in the phase's contact state; `base`
+    /// the balances' E(0) and H(0), `impacts` the impacts so far).
+    fn take(
+        &mut self,
+        sys: &ArmSystem,
+        t: f64,
+        o: &ArmOutputs,
+        st: &Start,
+        base: (f64, f64),
+        impacts: usize,
+    ) {
+        let q1 = o.joint_angle;
+        let turn = match self.turn {
+            Some((angle, sc)) if angle.to_bits() == q1.to_bits() => sc,
+            _ => {
+                let sc = q1.sin_cos();
+                self.turn = Some((q1, sc));
+                sc
+            }
+        };
+        let s = sample(sys, t, o, st, base, impacts, turn);
+        if let Some(stop) = sys.stop {
+            // A stop the hub has passed (an impact the event search missed).
+            for side in [StopSide::Max, StopSide::Min] {
+                if let Some(gap) = stop.gap(side, s.joint_angle) {
+                    if -gap > self.deepest_penetration.0 {
+                        self.deepest_penetration = (-gap, t);
+                    }
+                }
+            }
+        }
+        if let Some(wall) = sys.wall {
+            let gap = Tip::new(o.tip_axial, s.joint_angle, s.tip_deflection).gap(&wall);
+            if -gap > self.deepest_wall.0 {
+                self.deepest_wall = (-gap, t);
+            }
+        }
+        if let (Some(c), Some(f), false) = (sys.object, o.object, sys.object_gone) {
+            let tip = Tip::new(o.tip_axial, s.joint_angle, s.tip_deflection);
+            let (_, along) = recontact::face_coordinates(&tip, f.position);
+            let gap = recontact::gap(&tip, &c, f.position);
+            if recontact::on_face(&c, along) && -gap > self.deepest_object.0 {
+                self.deepest_object = (-gap, t);
+            }
+        }
+        self.peaks
+            .record(t, [s.tip_deflection, s.root_moment, s.tip_shear]);
+        let m = &mut self.maxima;
+        let (e0, h0) = self.reference;
+        let energy = s.kinetic_energy + s.strain_energy;
+        m.energy = m.energy.max(energy.abs());
+        m.momentum = m.momentum.max(s.angular_momentum.abs());
+        for (p, x) in m
+            .peaks
+            .iter_mut()
+            .zip([s.tip_deflection, s.root_moment, s.tip_shear])
+        {
+            *p = p.max(x.abs());
+        }
+        m.energy_drift = m.energy_drift.max((energy - e0).abs());
+        m.momentum_drift = m.momentum_drift.max((s.angular_momentum - h0).abs());
+        m.energy_balance = m.energy_balance.max(s.energy_balance.abs());
+        m.momentum_balance = m.momentum_balance.max(s.momentum_balance.abs());
+        self.samples.push(s);
+    }
+}
+
 fn sample(
     sys: &ArmSystem,
     t: f64,
@@ -2614,6 +2678,7 @@ fn sample(
     st: &Start,
     (e0, h0): (f64, f64),
     impacts: usize,
+    turn: (f64, f64),
 ) -> Sample {
     let object = object_at(sys, o.object, st, t);
     let (object_energy, object_momentum) = object_terms(object);
@@ -2622,7 +2687,7 @@ fn sample(
     let [_, root_moment, tip_shear] = peak_quantities(sys, o);
     let object_position = match object {
         Some((_, f)) => f.position,
-        None => to_inertial(o.joint_angle, [o.tip_axial, o.tip_deflection]),
+        None => rotate_to_inertial(turn, [o.tip_axial, o.tip_deflection]),
     };
     Sample {
         t,

@@ -167,7 +167,11 @@ pub fn to_rotating(q1: f64, v: [f64; 2]) -> [f64; 2] {
 
 /// Rotation of a vector from rotating (x, y) to inertial (x0, y0) components at angle q1.
 pub fn to_inertial(q1: f64, v: [f64; 2]) -> [f64; 2] {
-    let (s, c) = q1.sin_cos();
+    rotate_to_inertial(q1.sin_cos(), v)
+}
+
+/// [`to_inertial`] with the angle given as (sin q1, cos q1).
+pub fn rotate_to_inertial((s, c): (f64, f64), v: [f64; 2]) -> [f64; 2] {
     [c * v[0] - s * v[1], s * v[0] + c * v[1]]
 }
 
