@@ -155,7 +155,11 @@
 //!   exponent with E_iE_j real, a self-pair's |E_i|² or two real terms, by its real
 //!   form). Classical modes couple few pairs: those are a list of the four real
 //!   coefficients of (x_ix_j, y_iy_j, x_iy_j, y_ix_j).
-//! * *E by recurrence* E(τ + Δt) = E(τ)e^{λΔt}, re-anchored every 32 steps.
+//! * *E by recurrence* E(τ + Δt) = E(τ)e^{λΔt}, re-anchored every 32 steps. Once no
+//!   event search of the phase will read E again (every signal's sign proven up to the
+//!   run's end, no contact gaps: `samples_only`), only the terms the sampler still sums
+//!   are carried; the others are filled in (`ExactPropagator::complete_exps`) before the
+//!   state is evaluated whole at the end.
 //! * *Decayed terms.* |E_j| = e^{Re λ_j τ} only decreases in a stable phase (no Re λ > 0).
 //!   Term j is left out of the sums from τ_j = ln(c_j)/Re λ_j on, c_j = min_r
 //!   10⁻²⁰·S_r/|s_rj| over the rows r (S_r = |p_r(0)| + Σ_j |s_rj|, the row's size at the
@@ -206,7 +210,12 @@
 //! (|E_j| does not grow), so a step that reaches past the sample interval proves the sign
 //! up to its end: that reach is kept per signal, and the intervals inside it are not
 //! searched again (a stuck joint far from breakaway is checked once; the searched
-//! intervals, and so the located times, are those of the plain march).
+//! intervals, and so the located times, are those of the plain march). A signal whose
+//! polynomial part is a constant p₀ is settled for good once Σ|s_jE_j|₁ < |p₀| (no |E_j|
+//! grows, so no later |Σ Re(s_jE_j)| reaches |p₀|): its reach is then unbounded — a stuck
+//! joint whose vibration has decayed below the breakaway margin is never searched again
+//! (`Signal::sign_settled`; the safe step's own test needs |g| > 2Σ, three times the
+//! amplitude, and comes seconds later in a lightly damped stuck phase).
 //!
 //! The end effector's contacts (a wall, re-contact with the free object) add gaps that
 //! are not affine in z: functions of the hub angle q1 and the tip deflection q6 (two
@@ -366,6 +375,27 @@ impl Signal {
         } else {
             &self.bound
         }
+    }
+
+    /// Whether g keeps its sign for ever from the phase time where E = `e`, in a phase
+    /// where no term grows: with a constant polynomial part p0 and no φ terms, every later
+    /// |Σ Re(s_j E_j)| is at most Σ |s_j E_j|₁ now (no |E_j| increases), so g has p0's
+    /// sign once that bound is below |p0| (with a margin for its rounding).
+    fn sign_settled(&self, e: &[C64]) -> bool {
+        let [p0, b, c] = self.poly;
+        if b != 0.0 || c != 0.0 || !self.phi.is_empty() || p0 == 0.0 {
+            return false;
+        }
+        let bound: f64 = self
+            .s
+            .iter()
+            .zip(e)
+            .map(|(s, e)| {
+                let x = s * e;
+                x.re.abs() + x.im.abs()
+            })
+            .sum();
+        bound * (1.0 + 1e-9) < p0.abs()
     }
 
     fn value(&self, tau: f64, e: &[C64], lambda: &[C64]) -> f64 {
@@ -576,6 +606,10 @@ pub(crate) struct ExactPropagator {
     step_factor: Vec<C64>,
     sample_interval: f64,
     recurrences: u32,
+    /// Whether `e` holds only the terms the sampler still uses (a phase whose events are
+    /// all excluded up to the run's end: [`samples_only`]); [`ExactPropagator::complete_exps`]
+    /// fills in the others.
+    partial: bool,
     /// Flexible modes kept per joint mode (None: all). A truncated basis samples from the
     /// modal coordinates ([`ExactPropagator::outputs_at`]), not from the state.
     modes: Option<usize>,
@@ -625,6 +659,7 @@ impl ExactPropagator {
             step_factor: Vec::new(),
             sample_interval,
             recurrences: 0,
+            partial: false,
             modes,
             truncation: (0.0, 0.0),
             end_defect: (0.0, 0.0),
@@ -935,6 +970,7 @@ impl ExactPropagator {
         self.step_factor = self.e.clone();
         fill_exps(&lambda, self.sample_interval, &mut self.step_factor);
         self.recurrences = RECURRENCE_SPAN;
+        self.partial = false;
         let mut order: Vec<usize> = (0..lambda.len()).collect();
         order.sort_by(|&i, &j| lambda[i].norm().total_cmp(&lambda[j].norm()));
         let sampler = Sampler::new(
@@ -978,6 +1014,17 @@ impl ExactPropagator {
     }
 
     /// The state y = (q, v, W, A) at phase time τ into `out` (uses `self.e` for τ).
+    /// E at phase time τ for the terms the recurrence left stale (`partial`), before `e`
+    /// is read whole.
+    fn complete_exps(&mut self, tau: f64) {
+        if std::mem::take(&mut self.partial) {
+            let phase = self.phase.as_ref().expect("phase");
+            for &j in phase.sampler.dropped() {
+                self.e[j] = exp_at(phase.lambda[j], tau);
+            }
+        }
+    }
+
     fn state_at(&mut self, tau: f64, out: &mut [f64]) {
         self.stats.evaluations += 1;
         let phase = self.phase.as_ref().expect("phase");
@@ -1100,13 +1147,36 @@ impl ExactPropagator {
         // fastest phase by ε τ |λ| per step), re-anchored every RECURRENCE_SPAN steps.
         let dt = self.sample_interval;
         let one_step = ((tau_b - tau_a) - dt).abs() <= 8.0 * f64::EPSILON * tau_b.abs().max(1.0);
+        // Once no event search of the phase reads E again, only the terms the samples
+        // still use are carried (`partial`: the others are stale until `complete_exps`).
+        let live = samples_only(phase, self.t_end - phase.t0)
+            .then(|| phase.sampler.live())
+            .filter(|live| live.len() < self.e.len());
+        self.partial |= live.is_some();
         if one_step && self.recurrences < RECURRENCE_SPAN {
-            for ((n, e), m) in self.e_next.iter_mut().zip(&self.e).zip(&self.step_factor) {
-                *n = e * m;
+            match live {
+                Some(live) => {
+                    let (next, e, m) = (&mut self.e_next[..], &self.e[..], &self.step_factor[..]);
+                    for &j in live {
+                        next[j] = e[j] * m[j];
+                    }
+                }
+                None => {
+                    for ((n, e), m) in self.e_next.iter_mut().zip(&self.e).zip(&self.step_factor) {
+                        *n = e * m;
+                    }
+                }
             }
             self.recurrences += 1;
         } else {
-            fill_exps(&phase.lambda, tau_b, &mut self.e_next);
+            match live {
+                Some(live) => {
+                    for &j in live {
+                        self.e_next[j] = exp_at(phase.lambda[j], tau_b);
+                    }
+                }
+                None => fill_exps(&phase.lambda, tau_b, &mut self.e_next),
+            }
             self.recurrences = 0;
         }
         let mut best: Option<(usize, f64, Direction)> = None;
@@ -1252,6 +1322,9 @@ impl March<'_> {
         let mut steps = 0u64;
         let mut clear = f64::NEG_INFINITY;
         while ta < upper {
+            if self.stable && sig.sign_settled(e) {
+                return Ok((None, steps, f64::INFINITY));
+            }
             steps += 1;
             if steps > MAX_MARCH_STEPS {
                 return Err(ExactError::TooManySteps {
@@ -1318,11 +1391,22 @@ fn flight_at(f: &Flight, tau: f64) -> Flight {
 
 /// E_j = e^{λ_j τ}.
 fn fill_exps(lambda: &[C64], tau: f64, e: &mut [C64]) {
-    for (e, l) in e.iter_mut().zip(lambda) {
-        let m = (l.re * tau).exp();
-        let (s, c) = (l.im * tau).sin_cos();
-        *e = C64::new(m * c, m * s);
+    for (e, &l) in e.iter_mut().zip(lambda) {
+        *e = exp_at(l, tau);
     }
+}
+
+/// e^{λτ}.
+fn exp_at(lambda: C64, tau: f64) -> C64 {
+    let m = (lambda.re * tau).exp();
+    let (s, c) = (lambda.im * tau).sin_cos();
+    C64::new(m * c, m * s)
+}
+
+/// Whether no event search of the phase reads E again before the run's end (phase time
+/// `end`): every event signal proven not to change sign beyond it, and no contact gaps.
+fn samples_only(phase: &Phase, end: f64) -> bool {
+    phase.gaps.is_empty() && phase.clear_until.iter().all(|&c| c > end)
 }
 
 /// Largest h with |g| + g'h − L₂h²/2 > 0 (g' taken towards zero as negative).
@@ -1584,6 +1668,7 @@ impl Propagator for ExactPropagator {
             if self.finished || self.t >= self.t_end {
                 self.finished = true;
                 if state_stale {
+                    self.complete_exps(self.t - t0);
                     self.state_at(self.t - t0, &mut buf);
                     self.y.copy_from_slice(&buf);
                 }
@@ -1642,6 +1727,7 @@ impl Propagator for ExactPropagator {
                 clock.pop();
                 continue;
             }
+            self.complete_exps(tau);
             self.state_at(tau, &mut buf);
             if !buf.iter().all(|x| x.is_finite()) {
                 return Err(ExactError::NonFinite { time: t_next }.into());
@@ -1916,6 +2002,48 @@ mod tests {
             worst_m < 1e-13 && worst_k < 1e-9,
             "M {worst_m:e}, K {worst_k:e}"
         );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(128))]
+        /// A stable signal declared settled (`Signal::sign_settled`) keeps its constant
+        /// part's sign at every later time (checked on a grid of 20 000 points over twenty
+        /// times the slowest decay time), and its march reports no crossing and a reach
+        /// without end; about half the cases (|p0| drawn around the bound) are settled.
+        #[test]
+        fn a_settled_signal_never_changes_sign(
+            parts in proptest::collection::vec(
+                (-3.0f64..0.0, -40.0f64..40.0, -1.0f64..1.0, -1.0f64..1.0), 1..6),
+            ratio in 0.5f64..1.5,
+            negative in proptest::bool::ANY,
+            tau0 in 0.0f64..1.0,
+        ) {
+            let lambda: Vec<C64> = parts.iter().map(|p| C64::new(p.0, p.1)).collect();
+            let s: Vec<C64> = parts.iter().map(|p| C64::new(p.2, p.3)).collect();
+            let mut e = vec![C64::new(0.0, 0.0); lambda.len()];
+            fill_exps(&lambda, tau0, &mut e);
+            let bound: f64 = s.iter().zip(&e).map(|(s, e)| (s * e).re.abs() + (s * e).im.abs()).sum();
+            let p0 = if negative { -ratio * bound } else { ratio * bound };
+            let signal = Signal { poly: [p0, 0.0, 0.0], s, phi: Vec::new(), bound: Vec::new() };
+            if !signal.sign_settled(&e) {
+                return Ok(());
+            }
+            let slowest = lambda.iter().map(|l| -l.re).fold(f64::INFINITY, f64::min).max(0.05);
+            let span = 20.0 / slowest;
+            let mut at = e.clone();
+            for i in 0..=20_000 {
+                let tau = tau0 + span * i as f64 / 20_000.0;
+                fill_exps(&lambda, tau, &mut at);
+                let g = signal.value(tau, &at, &lambda);
+                proptest::prop_assert!(g * p0 > 0.0, "g({tau}) = {g} against p0 = {p0}");
+            }
+            let order: Vec<usize> = (0..lambda.len()).collect();
+            let march = March { signal: &signal, lambda: &lambda, order: &order, t0: 0.0, direction: Direction::Either, stable: true };
+            let mut tmp = e.clone();
+            let (found, _, clear) = march.first_crossing(tau0, tau0 + span, None, &mut e, &mut tmp).unwrap();
+            proptest::prop_assert_eq!(found, None);
+            proptest::prop_assert!(clear.is_infinite() && clear > 0.0, "reach {clear}");
+        }
     }
 
     /// g(τ) = c0 + Re(s e^{iωτ}) = c0 + cos ωτ (s = 1, λ = iω) plus a fast term of tiny

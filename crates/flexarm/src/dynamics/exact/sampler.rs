@@ -253,10 +253,10 @@ impl Sampler {
         let cyclic = sol.integrates_rate();
         // Complex row coefficients s[r][j]: the row's part Re(s E_j).
         debug_assert_eq!(functionals.len(), rows * nt);
-        let mut s: Vec<C64> = functionals
-            .chunks_exact(nt)
-            .flat_map(|row| row.iter().zip(coef).map(|(g, c)| c * g))
-            .collect();
+        let mut s: Vec<C64> = Vec::with_capacity(functionals.len());
+        for row in functionals.chunks_exact(nt) {
+            s.extend(row.iter().zip(coef).map(|(g, c)| c * g));
+        }
         let mut slow = Vec::new();
         let mut offset = [0.0; FUNCTIONALS];
         for (j, (t, c)) in sol.terms.iter().zip(coef).enumerate() {
@@ -601,15 +601,32 @@ impl Sampler {
             .collect()
     }
 
-    /// The values at phase time τ, `e` holding E_j = e^{λ_j τ} (all terms).
+    /// The terms the last [`Sampler::eval`] used (all before the first): those a later
+    /// time's evaluation can use.
+    pub fn live(&self) -> &[usize] {
+        &self.order[..self.active]
+    }
+
+    /// The terms the last evaluation left out (negligible from then on).
+    pub fn dropped(&self) -> &[usize] {
+        &self.order[self.active..]
+    }
+
+    /// The values at phase time τ, `e` holding E_j = e^{λ_j τ} (the terms of
+    /// [`Sampler::live`] at least).
     pub fn eval(&mut self, tau: f64, e: &[C64], lambda: &[C64]) -> Sampled<'_> {
-        // The terms that still matter at τ (`drop_at` decreases along the positions; any τ
-        // of the phase may be asked, not only increasing ones).
-        self.active = if self.drop_at.last().is_none_or(|&d| d > tau) {
-            self.drop_at.len()
-        } else {
-            self.drop_at.partition_point(|&d| d > tau)
-        };
+        // The terms that still matter at τ: those with drop_at > τ, a prefix (`drop_at`
+        // decreases along the positions). Any τ of the phase may be asked, not only
+        // increasing ones; from the last count, the samples' τ move it by a step or none.
+        let drop_at = &self.drop_at;
+        let mut active = self.active.min(drop_at.len());
+        while active > 0 && drop_at[active - 1] <= tau {
+            active -= 1;
+        }
+        while active < drop_at.len() && drop_at[active] > tau {
+            active += 1;
+        }
+        self.active = active;
         let width = 2 * self.active;
         for (w, &j) in self.w.chunks_exact_mut(2).zip(&self.order[..self.active]) {
             w[0] = e[j].re;
