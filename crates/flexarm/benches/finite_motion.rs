@@ -10,9 +10,9 @@
 //!   process's cache after the first run (as for every point of a sweep but the first);
 //! * `paper_experiment_10s_exact_cold` — the same with the cache emptied before each run
 //!   (one process, one run: `flexarm simulate`);
-//! * `free_undamped_10s/{exact,exact_cold,dop853}` — the frictionless, undamped run (no
-//!   control) with the exact propagator (cached and cold decomposition) and with DOP853 at
-//!   rtol 1e-10, atol 1e-12;
+//! * `free_undamped_10s/dop853`, `free_undamped_10s_exact/{exact,exact_cold}` — the
+//!   frictionless, undamped run (no control) with DOP853 at rtol 1e-10, atol 1e-12 and
+//!   with the exact propagator (cached and cold decomposition; 100 samples, DOP853's 3);
 //! * `paper_experiment_10s_exact_mesh/N` — the paper's scenario with the exact propagator on
 //!   N = 20 (full basis), 40, 200 and 1000 elements (the lowest 40 modes), cold (the cache
 //!   emptied before each run);
@@ -160,19 +160,30 @@ fn kane_spin_up_20s_radau5_mesh(b: Bencher, elements: usize) {
     b.bench(|| final_joint_angle(&s));
 }
 
-#[divan::bench(args = ["exact", "exact_cold", "dop853"], sample_count = 3)]
-fn free_undamped_10s(b: Bencher, integrator: &str) {
+/// The frictionless, undamped paper scenario (no control), rtol 1e-10, atol 1e-12.
+fn free_undamped(integrator: Integrator) -> Scenario {
     let mut s = Scenario::paper();
     s.motion.friction = None;
     s.motion.damping = None;
     s.motion.control = None;
     s.motion.settings.rtol = 1e-10;
     s.motion.settings.atol = 1e-12;
-    s.motion.settings.integrator = match integrator {
-        "exact" | "exact_cold" => Integrator::Exact,
-        _ => Integrator::Dop853,
-    };
-    let cold = integrator == "exact_cold";
+    s.motion.settings.integrator = integrator;
+    s
+}
+
+#[divan::bench(args = ["dop853"], sample_count = 3)]
+fn free_undamped_10s(b: Bencher, _integrator: &str) {
+    let s = free_undamped(Integrator::Dop853);
+    b.bench(|| final_joint_angle(&s));
+}
+
+/// The exact runs of `free_undamped_10s` (more samples than DOP853's 3: each takes
+/// milliseconds).
+#[divan::bench(args = ["exact", "exact_cold"], sample_count = 100)]
+fn free_undamped_10s_exact(b: Bencher, case: &str) {
+    let s = free_undamped(Integrator::Exact);
+    let cold = case == "exact_cold";
     b.bench(|| {
         if cold {
             clear_decomposition_cache();

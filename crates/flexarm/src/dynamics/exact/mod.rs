@@ -172,21 +172,27 @@
 //!   left out, φ(s, τ) is its limit −1/s; the pairs, like the quadratic form's, are ordered
 //!   by their later term, so that the active ones are a prefix.
 //!
-//! Measured on the paper's run (10 elements, 5001 samples, 13 phases, 16 phase starts),
-//! in instructions (callgrind: stable on the loaded 2-core machine where wall times vary
-//! by 2×; `benches/` for those): the samples had cost 8 µs each (the state in the paper's
+//! Measured on the paper's run (10 elements, 5001 samples, 13 phases), in instructions
+//! (callgrind: stable on the loaded 2-core machine where wall times vary by 2×;
+//! `benches/` for those; a cached run is the difference of three runs and one in a
+//! process, divided by two): the samples had cost 8 µs each (the state in the paper's
 //! coordinates, O(nT), then the driver's accelerations, energies and the dissipation's
-//! double sum). A run with cached decompositions is 27.4 M instructions (32.6 M before
-//! the block layout, the reported rows only, the per-mode set-up and the φ pairs pruned
-//! with their terms): 10.9 M in the sampler's 5 090 evaluations, 2.1 k each (3.0 k
-//! before; most samples have 2 to 5 active terms, so that the polynomials, the slow φ
-//! terms and the dissipation's pairs cost as much as the products), 4.6 M in the phase
-//! set-ups (5.4 M; 2.5 M of it the samplers'), about 5.5 M in the event search and the
-//! recurrence of E, 3 M in the driver's peak search and 2.5 M in the driver itself. A cold
-//! run adds 30 M for the decompositions (the complex Schur form of the 41 × 41 slip
-//! matrix and its refinement, and the two symmetric modal analyses). The frictionless
-//! undamped run keeps all 20 terms at every sample: 20.4 M instructions (30.3 M), the
-//! sampler's evaluations 2.1 k each (4.1 k). Wall times: README, "Performance".
+//! double sum). A run with cached decompositions is 25.7 M instructions (27.9 M before
+//! the settled signals, the live terms, the sampler's moving count and the driver's
+//! one-pass samples; 32.6 M before the block layout, the reported rows only, the per-mode
+//! set-up and the φ pairs pruned with their terms): 10.7 M in the sampler's 5 090
+//! evaluations, 2.1 k each (most samples have 2 to 5 active terms, so that the
+//! polynomials, the slow φ terms and the dissipation's pairs cost as much as the
+//! products), 4.3 M in the phase set-ups (2.2 M of it the samplers'), 4.8 M in the event
+//! search, the recurrence of E and the sample loop, 3.4 M turning the sampled rows into
+//! the samples (energies, torques, the driver's record) and 2.5 M in the driver's peak
+//! search and the rest of the driver. The long final stuck phase (3 240 samples, 4
+//! of 20 terms left) costs 2.6 k a sample (3.2 k before). A cold run adds 30 M for the
+//! decompositions (the complex Schur form of the 41 × 41 slip matrix, 13 M in nalgebra,
+//! and its refinement, and the two symmetric modal analyses). The frictionless undamped
+//! run keeps all 20 terms at every sample: 19.9 M instructions (20.7 M; 30.3 M before the
+//! block layout). Wall times: README, "Performance"; there the driver's earlier buffer of
+//! outputs, regrown every phase, had cost a third of the wall time in page faults.
 //!
 //! # Decompositions shared between runs
 //! The bases and the solutions of the joint modes depend only on the arm, the kept modes,
