@@ -44,12 +44,11 @@
 //! quiet window after a restart of the linear signals.
 
 use super::modal::C64;
-use super::{EVENT_TOL, MAX_MARCH_STEPS, Signal, fill_exps, flight_at, safe_step};
+use super::{MarchEnds, Marched, Signal, flight_at, march, safe_step};
 use crate::dynamics::recontact::{self, Flight};
 use crate::dynamics::settings::{ObjectContact, Wall};
 use crate::dynamics::walls::Tip;
 use crate::integrate::Direction;
-use crate::integrate::events::{brent, crosses};
 
 use super::ExactError;
 
@@ -249,44 +248,36 @@ impl GapMarch<'_> {
         e: &mut Vec<C64>,
         tmp: &mut Vec<C64>,
     ) -> Result<(Option<f64>, u64), ExactError> {
-        let lambda = self.lambda;
-        let mut ta = start;
-        let (mut ga, mut gpa) = self.value_rate(ta, e);
-        let mut steps = 0u64;
-        while ta < upper {
-            steps += 1;
-            if steps > MAX_MARCH_STEPS {
-                return Err(ExactError::TooManySteps {
-                    time: self.t0 + ta,
-                    steps: MAX_MARCH_STEPS,
-                });
-            }
-            let sigma = if ga != 0.0 { ga.signum() } else { gpa.signum() };
-            let h = self.safe_step(ta, ga, sigma, e, upper - ta);
-            let min_step = 4.0 * f64::EPSILON * (self.t0 + ta).abs().max(1.0);
-            let tb = (ta + h.max(min_step)).min(upper);
-            fill_exps(lambda, tb, tmp);
-            let (gb, gpb) = self.value_rate(tb, tmp);
-            if ga != 0.0 && crosses(ga, gb) && ga > 0.0 {
-                let root = brent(
-                    |tau| {
-                        fill_exps(lambda, tau, tmp);
-                        self.value(tau, tmp)
-                    },
-                    ta,
-                    tb,
-                    ga,
-                    gb,
-                    EVENT_TOL,
-                );
-                return Ok((Some(root), steps));
-            }
-            ta = tb;
-            ga = gb;
-            gpa = gpb;
-            std::mem::swap(e, tmp);
-        }
-        Ok((None, steps))
+        let ends = MarchEnds {
+            start,
+            upper,
+            end: None,
+        };
+        let (found, steps, _) = march(
+            self,
+            self.lambda,
+            self.t0,
+            GAP_DIRECTION,
+            false,
+            ends,
+            e,
+            tmp,
+        )?;
+        Ok((found.map(|(tau, _)| tau), steps))
+    }
+}
+
+impl Marched for GapMarch<'_> {
+    fn value_slope(&self, tau: f64, e: &[C64]) -> (f64, f64) {
+        self.value_rate(tau, e)
+    }
+
+    fn value(&self, tau: f64, e: &[C64]) -> f64 {
+        GapMarch::value(self, tau, e)
+    }
+
+    fn safe_step(&self, tau: f64, g: f64, sigma: f64, e: &[C64], span: f64) -> f64 {
+        GapMarch::safe_step(self, tau, g, sigma, e, span)
     }
 }
 

@@ -828,6 +828,10 @@ impl ExactPropagator {
             (0..k).map(|i| (i, basis.hub[i])).collect()
         };
         let hub_signal = Signal::new(&hub_ell, 0.0, &poly, &sol, &coef);
+        // The cyclic η₀'s quadrature coefficients, for the stop gaps and the contact
+        // signals (found once, where either needs them).
+        let rate_cell = std::cell::OnceCell::new();
+        let rate_phi = || rate_cell.get_or_init(|| sol.integrated_rate_coefficients(&coef));
         let mut events = Vec::new();
         match (sys.joint, sys.friction) {
             (Joint::Friction(JointMode::Slip(s)), Some(f)) => {
@@ -878,7 +882,7 @@ impl ExactPropagator {
                 // Gaps σ(θ − q1), q1 = aᵀη (with a cyclic η₀'s quadrature terms): an impact
                 // when one falls through 0.
                 j if !j.is_locked() => {
-                    let phi = sol.integrated_rate_coefficients(&coef);
+                    let phi = rate_phi();
                     for (index, side) in [
                         (GAP_MAX_EVENT, StopSide::Max),
                         (GAP_MIN_EVENT, StopSide::Min),
@@ -890,7 +894,7 @@ impl ExactPropagator {
                         let ell: Vec<(usize, f64)> =
                             hub_ell.iter().map(|&(c, l)| (c, -sigma * l)).collect();
                         let mut signal = Signal::new(&ell, sigma * bound, &poly, &sol, &coef);
-                        if let Some(r) = &phi {
+                        if let Some(r) = phi {
                             let a0 = -sigma * basis.hub[0];
                             signal = signal.with_phi(r.iter().map(|x| x * a0).collect(), &lambda);
                         }
@@ -931,8 +935,8 @@ impl ExactPropagator {
             None
         } else {
             let tip = sys.eq.mesh().tip();
-            let phi = sol.integrated_rate_coefficients(&coef);
-            let with_phi = |signal: Signal, a0: f64| match &phi {
+            let phi = rate_phi();
+            let with_phi = |signal: Signal, a0: f64| match phi {
                 Some(r) if a0 != 0.0 => {
                     signal.with_phi(r.iter().map(|x| x * a0).collect(), &lambda)
                 }
@@ -1322,66 +1326,137 @@ impl March<'_> {
         e: &mut Vec<C64>,
         tmp: &mut Vec<C64>,
     ) -> Result<(Option<(f64, Direction)>, u64, f64), ExactError> {
-        let (sig, lambda) = (self.signal, self.lambda);
-        let mut ta = start;
-        let (mut ga, mut gpa) = sig.value_slope(ta, e, lambda);
-        let mut steps = 0u64;
-        let mut clear = f64::NEG_INFINITY;
-        while ta < upper {
-            if self.stable && sig.sign_settled(e) {
-                return Ok((None, steps, f64::INFINITY));
-            }
-            steps += 1;
-            if steps > MAX_MARCH_STEPS {
-                return Err(ExactError::TooManySteps {
-                    time: self.t0 + ta,
-                    steps: MAX_MARCH_STEPS,
-                });
-            }
-            let sigma = if ga != 0.0 { ga.signum() } else { gpa.signum() };
-            let h = sig.safe_step(ta, ga, sigma, e, lambda, self.order, upper - ta);
-            // g keeps its (non-zero) sign on [ta, ta + h]; for a stable phase the bound does
-            // not depend on the span, so this holds past `upper` as well.
-            clear = if self.stable && ga != 0.0 && h > 0.0 {
-                ta + h
-            } else {
-                f64::NEG_INFINITY
-            };
-            let min_step = 4.0 * f64::EPSILON * (self.t0 + ta).abs().max(1.0);
-            let tb = (ta + h.max(min_step)).min(upper);
-            match end {
-                Some(eb) if tb.to_bits() == upper.to_bits() => tmp.copy_from_slice(eb),
-                _ => fill_exps(lambda, tb, tmp),
-            }
-            let (gb, gpb) = sig.value_slope(tb, tmp, lambda);
-            if ga != 0.0 && crosses(ga, gb) {
-                let direction = if ga < 0.0 {
-                    Direction::Rising
-                } else {
-                    Direction::Falling
-                };
-                if self.direction.accepts(direction) {
-                    let root = brent(
-                        |tau| {
-                            fill_exps(lambda, tau, tmp);
-                            sig.value(tau, tmp, lambda)
-                        },
-                        ta,
-                        tb,
-                        ga,
-                        gb,
-                        EVENT_TOL,
-                    );
-                    return Ok((Some((root, direction)), steps, f64::NEG_INFINITY));
-                }
-            }
-            ta = tb;
-            ga = gb;
-            gpa = gpb;
-            std::mem::swap(e, tmp);
-        }
-        Ok((None, steps, clear))
+        let ends = MarchEnds { start, upper, end };
+        march(
+            self,
+            self.lambda,
+            self.t0,
+            self.direction,
+            self.stable,
+            ends,
+            e,
+            tmp,
+        )
     }
+}
+
+impl Marched for March<'_> {
+    fn value_slope(&self, tau: f64, e: &[C64]) -> (f64, f64) {
+        self.signal.value_slope(tau, e, self.lambda)
+    }
+
+    fn value(&self, tau: f64, e: &[C64]) -> f64 {
+        self.signal.value(tau, e, self.lambda)
+    }
+
+    fn safe_step(&self, tau: f64, g: f64, sigma: f64, e: &[C64], span: f64) -> f64 {
+        self.signal
+            .safe_step(tau, g, sigma, e, self.lambda, self.order, span)
+    }
+
+    fn settled(&self, e: &[C64]) -> bool {
+        self.signal.sign_settled(e)
+    }
+}
+
+/// A function g(τ) of a phase searched for its first crossing: an affine event signal
+/// ([`March`]) or a contact gap (`contacts::GapMarch`).
+trait Marched {
+    /// (g, g') at τ, with E = e^{λτ} in `e`.
+    fn value_slope(&self, tau: f64, e: &[C64]) -> (f64, f64);
+    fn value(&self, tau: f64, e: &[C64]) -> f64;
+    /// A step from τ over which g, of value `g` and sign `sigma` there, cannot change
+    /// sign (at most `span`).
+    fn safe_step(&self, tau: f64, g: f64, sigma: f64, e: &[C64], span: f64) -> f64;
+    /// Whether g keeps its sign at every later time of a stable phase.
+    fn settled(&self, _e: &[C64]) -> bool {
+        false
+    }
+}
+
+/// The interval (start, upper] a march searches, and e^{λ upper} if known.
+#[derive(Clone, Copy)]
+struct MarchEnds<'a> {
+    start: f64,
+    upper: f64,
+    end: Option<&'a [C64]>,
+}
+
+/// The march (module docs, "Events"): safe steps from `start`, the first crossing that
+/// `direction` accepts refined by Brent's method. Returns (τ, direction) or None, the
+/// steps taken, and — in a `stable` phase, when none was found — the phase time up to
+/// which g is proven not to change sign (−∞ otherwise). `e` holds e^{λ start} on entry
+/// (scratch after).
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn march<M: Marched>(
+    g: &M,
+    lambda: &[C64],
+    t0: f64,
+    direction: Direction,
+    stable: bool,
+    ends: MarchEnds<'_>,
+    e: &mut Vec<C64>,
+    tmp: &mut Vec<C64>,
+) -> Result<(Option<(f64, Direction)>, u64, f64), ExactError> {
+    let MarchEnds { start, upper, end } = ends;
+    let mut ta = start;
+    let (mut ga, mut gpa) = g.value_slope(ta, e);
+    let mut steps = 0u64;
+    let mut clear = f64::NEG_INFINITY;
+    while ta < upper {
+        if stable && g.settled(e) {
+            return Ok((None, steps, f64::INFINITY));
+        }
+        steps += 1;
+        if steps > MAX_MARCH_STEPS {
+            return Err(ExactError::TooManySteps {
+                time: t0 + ta,
+                steps: MAX_MARCH_STEPS,
+            });
+        }
+        let sigma = if ga != 0.0 { ga.signum() } else { gpa.signum() };
+        let h = g.safe_step(ta, ga, sigma, e, upper - ta);
+        // g keeps its (non-zero) sign on [ta, ta + h]; for a stable phase the bound does
+        // not depend on the span, so this holds past `upper` as well.
+        clear = if stable && ga != 0.0 && h > 0.0 {
+            ta + h
+        } else {
+            f64::NEG_INFINITY
+        };
+        let min_step = 4.0 * f64::EPSILON * (t0 + ta).abs().max(1.0);
+        let tb = (ta + h.max(min_step)).min(upper);
+        match end {
+            Some(eb) if tb.to_bits() == upper.to_bits() => tmp.copy_from_slice(eb),
+            _ => fill_exps(lambda, tb, tmp),
+        }
+        let (gb, gpb) = g.value_slope(tb, tmp);
+        if ga != 0.0 && crosses(ga, gb) {
+            let crossing = if ga < 0.0 {
+                Direction::Rising
+            } else {
+                Direction::Falling
+            };
+            if direction.accepts(crossing) {
+                let root = brent(
+                    |tau| {
+                        fill_exps(lambda, tau, tmp);
+                        g.value(tau, tmp)
+                    },
+                    ta,
+                    tb,
+                    ga,
+                    gb,
+                    EVENT_TOL,
+                );
+                return Ok((Some((root, crossing)), steps, f64::NEG_INFINITY));
+            }
+        }
+        ta = tb;
+        ga = gb;
+        gpa = gpb;
+        std::mem::swap(e, tmp);
+    }
+    Ok((None, steps, clear))
 }
 
 /// The object's straight flight τ after `f` (c̈ = 0 in a free phase).
