@@ -177,7 +177,7 @@
 //! `benches/` for those; a cached run is the difference of three runs and one in a
 //! process, divided by two): the samples had cost 8 µs each (the state in the paper's
 //! coordinates, O(nT), then the driver's accelerations, energies and the dissipation's
-//! double sum). A run with cached decompositions is 25.7 M instructions (27.9 M before
+//! double sum). A run with cached decompositions is 25.5 M instructions (27.9 M before
 //! the settled signals, the live terms, the sampler's moving count and the driver's
 //! one-pass samples; 32.6 M before the block layout, the reported rows only, the per-mode
 //! set-up and the φ pairs pruned with their terms): 10.7 M in the sampler's 5 090
@@ -190,7 +190,7 @@
 //! of 20 terms left) costs 2.6 k a sample (3.2 k before). A cold run adds 30 M for the
 //! decompositions (the complex Schur form of the 41 × 41 slip matrix, 13 M in nalgebra,
 //! and its refinement, and the two symmetric modal analyses). The frictionless undamped
-//! run keeps all 20 terms at every sample: 19.9 M instructions (20.7 M; 30.3 M before the
+//! run keeps all 20 terms at every sample: 19.8 M instructions (20.7 M; 30.3 M before the
 //! block layout). Wall times: README, "Performance"; there the driver's earlier buffer of
 //! outputs, regrown every phase, had cost a third of the wall time in page faults.
 //!
