@@ -183,7 +183,7 @@
 //! set-up and the φ pairs pruned with their terms): 10.7 M in the sampler's 5 090
 //! evaluations, 2.1 k each (most samples have 2 to 5 active terms, so that the
 //! polynomials, the slow φ terms and the dissipation's pairs cost as much as the
-//! products), 4.3 M in the phase set-ups (2.2 M of it the samplers'), 4.8 M in the event
+//! products), 4.3 M in the phase set-ups (2.2 M of it the samplers'), 4.6 M in the event
 //! search, the recurrence of E and the sample loop, 3.4 M turning the sampled rows into
 //! the samples (energies, torques, the driver's record) and 2.5 M in the driver's peak
 //! search and the rest of the driver. The long final stuck phase (3 240 samples, 4
