@@ -243,10 +243,11 @@ fn modes_refuses_spin_rates_beyond_the_solver_by_name() {
 #[test]
 fn long_runs_off_a_terminal_print_a_heartbeat() {
     let dir = scratch("heartbeat");
-    // A run of about a second (25 elements), heartbeat every 50 ms.
+    // A run of about a second (DOP853 on the paper's 10 elements: the exact propagation,
+    // which `auto` takes, is over in milliseconds), heartbeat every 50 ms.
     let (out, _) = run(
         &dir,
-        &["simulate", "--out", "sim", "--elements", "25"],
+        &["simulate", "--out", "sim", "--integrator", "dop853"],
         &[("FLEXARM_HEARTBEAT", "0.05")],
     );
     assert!(out.status.success());
@@ -262,7 +263,14 @@ fn long_runs_off_a_terminal_print_a_heartbeat() {
     // --quiet silences it; the default interval (5 s) is longer than a short run.
     for (args, env) in [
         (
-            vec!["simulate", "--out", "sim", "--elements", "25", "--quiet"],
+            vec![
+                "simulate",
+                "--out",
+                "sim",
+                "--integrator",
+                "dop853",
+                "--quiet",
+            ],
             vec![("FLEXARM_HEARTBEAT", "0.05")],
         ),
         (vec!["simulate", "--out", "sim", "--elements", "4"], vec![]),

@@ -187,9 +187,10 @@
 //! search, the recurrence of E and the sample loop, 3.4 M turning the sampled rows into
 //! the samples (energies, torques, the driver's record) and 2.5 M in the driver's peak
 //! search and the rest of the driver. The long final stuck phase (3 240 samples, 4
-//! of 20 terms left) costs 2.6 k a sample (3.2 k before). A cold run adds 30 M for the
-//! decompositions (the complex Schur form of the 41 × 41 slip matrix, 13 M in nalgebra,
-//! and its refinement, and the two symmetric modal analyses). The frictionless undamped
+//! of 20 terms left) costs 2.6 k a sample (3.2 k before). A cold run adds 19 M for the
+//! decompositions (the real Schur form of the 41 × 41 slip matrix and its eigenvectors,
+//! their refinement, and the two symmetric modal analyses; the complex Schur form of the
+//! same matrix, used before, took 13 M alone). The frictionless undamped
 //! run keeps all 20 terms at every sample: 19.8 M instructions (20.7 M; 30.3 M before the
 //! block layout). Wall times: README, "Performance"; there the driver's earlier buffer of
 //! outputs, regrown every phase, had cost a third of the wall time in page faults.

@@ -973,43 +973,111 @@ fn pair_weights(terms: &[Term], cm: &[f64], k: usize) -> Vec<(C64, C64)> {
     out
 }
 
-/// Eigenvalues and right eigenvectors of a real matrix: complex Schur form (nalgebra), then
-/// back-substitution on the triangular factor (as LAPACK's `ztrevc`), each vector normalized.
-/// The residuals ‖A v − λ v‖ are checked against ‖A‖.
+/// Eigenvalues and right eigenvectors of a real matrix: the real Schur form A = Q T Qᵀ
+/// (nalgebra; T quasi-triangular, a 2 × 2 diagonal block per complex pair), then for each
+/// eigenvalue λ the back-substitution of (T − λI)x = 0 in complex arithmetic over T's
+/// blocks (as LAPACK's `dtrevc`), v = Qx, each vector normalized. The residuals
+/// ‖A v − λ v‖ are checked against ‖A‖. (The complex Schur form of the same real matrix,
+/// used before, cost four times the arithmetic: 13 M of a cold run's 30 M instructions.)
 fn eigen(a: &DMatrix<f64>) -> Result<(Vec<C64>, DMatrix<C64>), ExactError> {
     let m = a.nrows();
-    let ac = a.map(|x| C64::new(x, 0.0));
-    let schur = nalgebra::linalg::Schur::try_new(ac.clone(), f64::EPSILON, 100 * m.max(10))
+    let schur = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 100 * m.max(10))
         .ok_or_else(|| ExactError::Decomposition("the Schur iteration did not converge".into()))?;
     let (q, t) = schur.unpack();
     let norm = t
         .iter()
-        .fold(0.0f64, |s, x| s.max(x.norm()))
+        .fold(0.0f64, |s, x| s.max(x.abs()))
         .max(f64::MIN_POSITIVE);
     let small = f64::EPSILON * norm;
-    let mut x = DMatrix::<C64>::zeros(m, m);
-    let values: Vec<C64> = (0..m).map(|i| t[(i, i)]).collect();
-    for kk in 0..m {
-        let lambda = values[kk];
-        x[(kk, kk)] = C64::new(1.0, 0.0);
-        for i in (0..kk).rev() {
-            let mut s = C64::new(0.0, 0.0);
-            for j in i + 1..=kk {
-                s += t[(i, j)] * x[(j, kk)];
+    // T's diagonal blocks (first row, size) and their eigenvalues, a complex pair's with
+    // the positive imaginary part first.
+    let mut blocks = Vec::with_capacity(m);
+    let mut values = Vec::with_capacity(m);
+    let mut owner = Vec::with_capacity(m);
+    let mut r = 0;
+    while r < m {
+        if r + 1 < m && t[(r + 1, r)] != 0.0 {
+            let (p, b, c, d) = (t[(r, r)], t[(r, r + 1)], t[(r + 1, r)], t[(r + 1, r + 1)]);
+            let half = 0.5 * (p - d);
+            let disc = half * half + b * c;
+            let mid = 0.5 * (p + d);
+            if disc >= 0.0 {
+                let root = disc.sqrt();
+                values.extend([C64::new(mid + root, 0.0), C64::new(mid - root, 0.0)]);
+            } else {
+                let root = (-disc).sqrt();
+                values.extend([C64::new(mid, root), C64::new(mid, -root)]);
             }
-            let mut d = t[(i, i)] - lambda;
-            if d.norm() < small {
-                d = C64::new(small, 0.0);
-            }
-            x[(i, kk)] = -s / d;
+            owner.extend([blocks.len(); 2]);
+            blocks.push((r, 2));
+            r += 2;
+        } else {
+            values.push(C64::new(t[(r, r)], 0.0));
+            owner.push(blocks.len());
+            blocks.push((r, 1));
+            r += 1;
         }
     }
-    let mut v = q * x;
+    let tc = |i: usize, j: usize| C64::new(t[(i, j)], 0.0);
+    let guard = |d: C64| {
+        if d.norm() < small {
+            C64::new(small, 0.0)
+        } else {
+            d
+        }
+    };
+    let mut x = DMatrix::<C64>::zeros(m, m);
+    for (kk, &lambda) in values.iter().enumerate() {
+        let (r0, size) = blocks[owner[kk]];
+        // The block's own null vector.
+        if size == 1 {
+            x[(r0, kk)] = C64::new(1.0, 0.0);
+        } else {
+            let (b, c) = (tc(r0, r0 + 1), tc(r0 + 1, r0));
+            let first = [b, lambda - tc(r0, r0)];
+            let second = [lambda - tc(r0 + 1, r0 + 1), c];
+            let size_of = |y: &[C64; 2]| y[0].norm() + y[1].norm();
+            let y = if size_of(&first) >= size_of(&second) {
+                first
+            } else {
+                second
+            };
+            x[(r0, kk)] = y[0];
+            x[(r0 + 1, kk)] = y[1];
+        }
+        let last = r0 + size;
+        for &(i, sz) in blocks[..owner[kk]].iter().rev() {
+            let rhs = |row: usize| {
+                let mut s = C64::new(0.0, 0.0);
+                for j in i + sz..last {
+                    s += tc(row, j) * x[(j, kk)];
+                }
+                -s
+            };
+            if sz == 1 {
+                x[(i, kk)] = rhs(i) / guard(tc(i, i) - lambda);
+            } else {
+                let (p, b) = (tc(i, i) - lambda, tc(i, i + 1));
+                let (c, d) = (tc(i + 1, i), tc(i + 1, i + 1) - lambda);
+                let (f, g) = (rhs(i), rhs(i + 1));
+                let det = p * d - b * c;
+                let det = if det.norm() < small * norm {
+                    C64::new(small * norm, 0.0)
+                } else {
+                    det
+                };
+                x[(i, kk)] = (f * d - b * g) / det;
+                x[(i + 1, kk)] = (p * g - c * f) / det;
+            }
+        }
+    }
+    let mut v = q.map(|x| C64::new(x, 0.0)) * x;
     for mut col in v.column_iter_mut() {
         let nrm = col.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
         col /= C64::new(nrm, 0.0);
     }
     // Residual check.
+    let ac = a.map(|x| C64::new(x, 0.0));
     let av = &ac * &v;
     let anorm = a.iter().fold(0.0f64, |s, x| s.max(x.abs())) * m as f64;
     for kk in 0..m {
@@ -1087,6 +1155,44 @@ mod tests {
         }
         let trace: f64 = values.iter().map(|l| l.re).sum();
         assert!((trace - -0.4).abs() < 1e-13);
+    }
+
+    #[test]
+    fn eigen_of_random_real_matrices_from_the_real_schur_form() {
+        // Random dense 3 × 3 … 30 × 30 matrices (real and complex eigenvalues mixed, the
+        // 2 × 2 blocks of the real Schur form): every pair (λ, v) has a residual at the
+        // rounding of ‖A‖, the eigenvalues sum to the trace, and complex ones come in
+        // conjugate pairs.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for m in [3, 4, 7, 12, 30] {
+            let a = DMatrix::from_fn(m, m, |_, _| next());
+            let (values, vectors) = eigen(&a).unwrap();
+            let ac = a.map(|x| C64::new(x, 0.0));
+            let norm = a.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+            for (kk, l) in values.iter().enumerate() {
+                let v = vectors.column(kk).into_owned();
+                let r = (&ac * &v - &v * *l).norm();
+                assert!(r < 1e-12 * norm * m as f64, "m = {m}, λ = {l}: {r:e}");
+                if l.im != 0.0 {
+                    assert!(
+                        values.iter().any(|x| (x - l.conj()).norm() < 1e-12 * norm),
+                        "m = {m}: {l} without its conjugate"
+                    );
+                }
+            }
+            let trace: f64 = (0..m).map(|i| a[(i, i)]).sum();
+            let sum: C64 = values.iter().sum();
+            assert!(
+                (sum.re - trace).abs() < 1e-12 * norm * m as f64
+                    && sum.im.abs() < 1e-12 * norm * m as f64
+            );
+        }
     }
 }
 
