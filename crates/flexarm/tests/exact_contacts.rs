@@ -330,32 +330,41 @@ fn random_re_contacts_match_dop853_on_their_first_impacts() {
     let mut rng = common::Rng::new(0xba11);
     let mut struck = 0;
     for case in 0..12 {
-        let text = base
-            .replace("mass = 0.5 ", &format!("mass = {} ", rng.uniform(0.1, 2.0)))
-            .replace(
-                "radius = 0.0 ",
-                &format!("radius = {} ", rng.uniform(0.0, 0.005)),
-            )
-            .replace(
-                "restitution = 0.0 ",
-                &format!("restitution = {} ", rng.uniform(0.0, 0.8)),
-            )
-            .replace(
-                "joint_rate = 1.0482758620689655 ",
-                &format!("joint_rate = {} ", rng.uniform(0.3, 1.0) / 0.725),
-            )
-            .replace(
-                "hub_inertia = 0.5 ",
-                &format!("hub_inertia = {} ", rng.uniform(0.1, 1.0)),
-            )
-            .replace(
-                "face_half_width = 0.01 ",
-                &format!("face_half_width = {} ", rng.uniform(0.005, 0.02)),
-            )
-            .replace(
-                "elements = 10\n",
-                &format!("elements = {}\n", rng.pick(&[4usize, 6, 10])),
-            );
+        // (key, its value in the file, the drawn one), drawn in this order.
+        let draws = [
+            ("mass", "0.5 ", rng.uniform(0.1, 2.0).to_string() + " "),
+            ("radius", "0.0 ", rng.uniform(0.0, 0.005).to_string() + " "),
+            (
+                "restitution",
+                "0.0 ",
+                rng.uniform(0.0, 0.8).to_string() + " ",
+            ),
+            (
+                "joint_rate",
+                "1.0482758620689655 ",
+                (rng.uniform(0.3, 1.0) / 0.725).to_string() + " ",
+            ),
+            (
+                "hub_inertia",
+                "0.5 ",
+                rng.uniform(0.1, 1.0).to_string() + " ",
+            ),
+            (
+                "face_half_width",
+                "0.01 ",
+                rng.uniform(0.005, 0.02).to_string() + " ",
+            ),
+            (
+                "elements",
+                "10\n",
+                rng.pick(&[4usize, 6, 10]).to_string() + "\n",
+            ),
+        ];
+        let text = draws.iter().fold(base.clone(), |t, (key, old, new)| {
+            let from = format!("{key} = {old}");
+            assert!(t.contains(&from), "recontact.toml has no `{from}`");
+            t.replace(&from, &format!("{key} = {new}"))
+        });
         eprintln!("case {case}");
         let exact = run(&with_integrator(&text, "exact"));
         let dop = run(&with_integrator(&text, "dop853"));
