@@ -144,13 +144,66 @@ impl SymBand {
 
     /// xᵀ A y over the rows and columns `first..n` only (as if x and y were zero before).
     pub fn bilinear_from(&self, x: &[f64], y: &[f64], first: usize) -> f64 {
+        match self.kd {
+            1 => self.bilinear_band::<2>(x, y, first),
+            2 => self.bilinear_band::<3>(x, y, first),
+            3 => self.bilinear_band::<4>(x, y, first),
+            _ => self.bilinear_rows(x, y, first, self.n),
+        }
+    }
+
+    /// [`SymBand::bilinear_from`] over rows `first..end`, any bandwidth.
+    fn bilinear_rows(&self, x: &[f64], y: &[f64], first: usize, end: usize) -> f64 {
         let kd = self.kd;
+        let (x, y) = (&x[..self.n], &y[..self.n]);
         let mut s = 0.0;
-        for i in first..self.n {
-            let row = &self.band[i * (kd + 1)..(i + 1) * (kd + 1)];
-            s += row[0] * x[i] * y[i];
-            for k in 1..=kd.min(i - first) {
-                s += row[k] * (x[i] * y[i - k] + x[i - k] * y[i]);
+        for (i, row) in self
+            .band
+            .chunks_exact(kd + 1)
+            .enumerate()
+            .take(end)
+            .skip(first)
+        {
+            let (xi, yi) = (x[i], y[i]);
+            s += row[0] * xi * yi;
+            // row[k] = A(i, i−k) against x[i−k], y[i−k] for k = 1..=m.
+            let m = kd.min(i - first);
+            for ((a, xj), yj) in row[1..=m]
+                .iter()
+                .zip(x[i - m..i].iter().rev())
+                .zip(y[i - m..i].iter().rev())
+            {
+                s += a * (xi * yj + xj * yi);
+            }
+        }
+        s
+    }
+
+    /// [`SymBand::bilinear_from`] for the bandwidth W − 1: the rows with a full band as
+    /// fixed-size windows (the same sums in the same order as [`SymBand::bilinear_rows`],
+    /// to the bit).
+    fn bilinear_band<const W: usize>(&self, x: &[f64], y: &[f64], first: usize) -> f64 {
+        let n = self.n;
+        let full = (first + W - 1).min(n);
+        let mut s = self.bilinear_rows(x, y, first, full);
+        if full == n {
+            return s;
+        }
+        let (x, y) = (&x[..n], &y[..n]);
+        for ((row, xs), ys) in self.band[full * W..]
+            .chunks_exact(W)
+            .zip(x[full + 1 - W..].windows(W))
+            .zip(y[full + 1 - W..].windows(W))
+        {
+            let (row, xs, ys): (&[f64; W], &[f64; W], &[f64; W]) = (
+                row.try_into().expect("band row"),
+                xs.try_into().expect("window"),
+                ys.try_into().expect("window"),
+            );
+            let (xi, yi) = (xs[W - 1], ys[W - 1]);
+            s += row[0] * xi * yi;
+            for k in 1..W {
+                s += row[k] * (xi * ys[W - 1 - k] + xs[W - 1 - k] * yi);
             }
         }
         s
@@ -160,14 +213,22 @@ impl SymBand {
     /// TwoSum), so r is accurate to about one rounding of its own size even when
     /// it is the small difference of large terms.
     pub fn residual_compensated(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
-        let kd = self.kd;
-        let n = self.n;
-        for i in 0..n {
+        let (n, kd) = (self.n, self.kd);
+        let (x, b, r) = (&x[..n], &b[..n], &mut r[..n]);
+        for (i, row) in self.band.chunks_exact(kd + 1).enumerate() {
             let mut acc = Compensated::new(b[i]);
             let lo = i.saturating_sub(kd);
             let hi = (i + kd).min(n - 1);
-            for j in lo..=hi {
-                acc.sub_product(self.get(i, j), x[j]);
+            // Columns j = lo..=hi in order: A(i, j) = row[i − j] up to the diagonal, then
+            // A(j, i) = band[j(kd + 1) + j − i], every (kd + 2)-th entry from row i + 1's.
+            for (a, xj) in row[..=i - lo].iter().rev().zip(&x[lo..=i]) {
+                acc.sub_product(*a, *xj);
+            }
+            let above = self.band[((i + 1) * (kd + 1) + 1).min(self.band.len())..]
+                .iter()
+                .step_by(kd + 2);
+            for (a, xj) in above.zip(&x[i + 1..=hi]) {
+                acc.sub_product(*a, *xj);
             }
             r[i] = acc.value();
         }
@@ -505,6 +566,54 @@ mod tests {
                     (y1[i] - z1[i]).abs() < 1e-14 && (y2[i] - z2[i]).abs() < 1e-14,
                     "n = {n}, i = {i}"
                 );
+            }
+        }
+    }
+
+    /// The windowed bilinear form and the band-walking compensated residual take the
+    /// same sums in the same order as the entry-by-entry definitions (to the bit), for
+    /// every bandwidth, size and first row, sizes below the bandwidth included.
+    #[test]
+    fn fast_band_kernels_equal_the_entrywise_definitions_bitwise() {
+        for kd in 0..=5 {
+            for n in [1, 2, 3, 4, 5, 9, 23] {
+                let mut a = SymBand::zeros(n, kd);
+                for i in 0..n {
+                    for k in 0..=kd.min(i) {
+                        a.add(
+                            i,
+                            i - k,
+                            ((i * 7 + k * 3) as f64 * 0.37).sin()
+                                + 2.0 * f64::from(u8::from(k == 0)),
+                        );
+                    }
+                }
+                let x: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3 + 0.2).sin() * 1e3).collect();
+                let y: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).cos() - 0.5).collect();
+                for first in 0..n {
+                    let mut s = 0.0;
+                    for i in first..n {
+                        s += a.get(i, i) * x[i] * y[i];
+                        for k in 1..=kd.min(i - first) {
+                            s += a.get(i, i - k) * (x[i] * y[i - k] + x[i - k] * y[i]);
+                        }
+                    }
+                    let fast = a.bilinear_from(&x, &y, first);
+                    assert_eq!(fast.to_bits(), s.to_bits(), "kd {kd}, n {n}, first {first}");
+                }
+                let mut r = vec![0.0; n];
+                a.residual_compensated(&x, &y, &mut r);
+                for i in 0..n {
+                    let mut acc = Compensated::new(y[i]);
+                    for j in i.saturating_sub(kd)..=(i + kd).min(n - 1) {
+                        acc.sub_product(a.get(i, j), x[j]);
+                    }
+                    assert_eq!(
+                        r[i].to_bits(),
+                        acc.value().to_bits(),
+                        "kd {kd}, n {n}, row {i}"
+                    );
+                }
             }
         }
     }
