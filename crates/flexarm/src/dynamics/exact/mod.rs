@@ -233,6 +233,7 @@
 //! driver runs them on RADAU5 (`dynamics::simulate`), and this propagator refuses them.
 
 mod cache;
+mod complex_lu;
 mod contacts;
 mod modal;
 mod sampler;

@@ -2,6 +2,7 @@
 //! (derivation in the [parent module](super)).
 
 use super::ExactError;
+use super::complex_lu::ComplexLu;
 use crate::beam::SymBand;
 use crate::dynamics::equations::ArmEquations;
 use crate::modes::lanczos::lowest_modes;
@@ -383,7 +384,7 @@ enum Amplitudes {
     Oscillators(Vec<Oscillator>),
     /// Dense: z_core(0) − z_p = V β over all eigenvectors (conjugates explicit).
     Dense {
-        lu: nalgebra::LU<C64, nalgebra::Dyn, nalgebra::Dyn>,
+        lu: ComplexLu,
         /// For each column of V: (term index, conjugated?).
         columns: Vec<(usize, bool)>,
         scale: Vec<f64>,
@@ -811,7 +812,7 @@ impl ModeSolution {
                 )));
             }
         }
-        let lu = v.lu();
+        let lu = ComplexLu::new(m, |r, c| v[(r, c)]);
         self.amplitudes = Amplitudes::Dense { lu, columns, scale };
         Ok(())
     }
@@ -874,14 +875,13 @@ impl ModeSolution {
                 }
             }
             Amplitudes::Dense { lu, columns, scale } => {
-                let rhs = DVector::<C64>::from_iterator(
-                    self.core.len(),
-                    self.core
-                        .iter()
-                        .zip(&self.particular)
-                        .zip(scale)
-                        .map(|((&c, &p), &s)| C64::new((z0[c] - p) * s, 0.0)),
-                );
+                let rhs: Vec<C64> = self
+                    .core
+                    .iter()
+                    .zip(&self.particular)
+                    .zip(scale)
+                    .map(|((&c, &p), &s)| C64::new((z0[c] - p) * s, 0.0))
+                    .collect();
                 let beta = lu.solve(&rhs).ok_or_else(|| {
                     ExactError::Decomposition("singular eigenvector matrix".into())
                 })?;
@@ -1071,14 +1071,13 @@ fn eigen(a: &DMatrix<f64>) -> Result<(Vec<C64>, DMatrix<C64>), ExactError> {
             }
         }
     }
-    let mut v = q.map(|x| C64::new(x, 0.0)) * x;
+    let mut v = real_times_complex(&q, &x, &blocks, &owner);
     for mut col in v.column_iter_mut() {
         let nrm = col.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
         col /= C64::new(nrm, 0.0);
     }
     // Residual check.
-    let ac = a.map(|x| C64::new(x, 0.0));
-    let av = &ac * &v;
+    let av = real_times_complex(a, &v, &[(0, m)], &vec![0; m]);
     let anorm = a.iter().fold(0.0f64, |s, x| s.max(x.abs())) * m as f64;
     for kk in 0..m {
         let r = (0..m)
@@ -1093,6 +1092,42 @@ fn eigen(a: &DMatrix<f64>) -> Result<(Vec<C64>, DMatrix<C64>), ExactError> {
         }
     }
     Ok((values, v))
+}
+
+/// The product of a real matrix and a complex one whose column c is zero below the
+/// last row of the diagonal block `blocks[owner[c]]` (first row, size), as the complex
+/// product `q·x` sums it (over the rows of x in order; a real entry's zero imaginary
+/// part, and the zero rows left out, add only zeros), at half its arithmetic.
+fn real_times_complex(
+    q: &DMatrix<f64>,
+    x: &DMatrix<C64>,
+    blocks: &[(usize, usize)],
+    owner: &[usize],
+) -> DMatrix<C64> {
+    let (m, n) = (q.nrows(), x.ncols());
+    let (qs, xs) = (q.as_slice(), x.as_slice());
+    let mut out = DMatrix::<C64>::zeros(m, n);
+    let (mut re, mut im) = (vec![0.0; m], vec![0.0; m]);
+    for (c, (o, xc)) in out
+        .as_mut_slice()
+        .chunks_exact_mut(m)
+        .zip(xs.chunks_exact(x.nrows()))
+        .enumerate()
+    {
+        let (r0, size) = blocks[owner[c]];
+        re.fill(0.0);
+        im.fill(0.0);
+        for (xj, qj) in xc[..r0 + size].iter().zip(qs.chunks_exact(m)) {
+            for ((r, i), qij) in re.iter_mut().zip(im.iter_mut()).zip(qj) {
+                *r += qij * xj.re;
+                *i += qij * xj.im;
+            }
+        }
+        for (o, (r, i)) in o.iter_mut().zip(re.iter().zip(&im)) {
+            *o = C64::new(*r, *i);
+        }
+    }
+    out
 }
 
 /// Newton's method on the eigenpair (λ, v) of the real matrix `a`: the bordered system
@@ -1114,7 +1149,7 @@ fn refine(a: &DMatrix<f64>, lambda: C64, v: DVector<C64>) -> (C64, DVector<C64>)
         for i in 0..m {
             rhs[i] = -r[i];
         }
-        let Some(d) = b.lu().solve(&rhs) else {
+        let Some(d) = ComplexLu::new(m + 1, |r, c| b[(r, c)]).solve(rhs.as_slice()) else {
             break;
         };
         for i in 0..m {
