@@ -52,6 +52,44 @@ enum Coordinates {
         entries: Vec<(u32, u32, f64)>,
         active: Vec<usize>,
     },
+    /// Classical modes whose every term touches at most two rows (its coordinate's η and
+    /// η̇), by position: rows [a, b] and (a by x, b by x, a by y, b by y), a missing entry
+    /// as 0. Applied in the order of the `Sparse` entries, so that every row gets the
+    /// same sums (up to the sign of a zero, which only ever enters squares).
+    Pairs(Vec<([u32; 2], [f64; 4])>),
+}
+
+/// The `Sparse` entries (by position, `counts[p]..counts[p + 1]` of position p, by column
+/// then row) as [`Coordinates::Pairs`], if every position touches at most two rows.
+fn row_pairs(entries: &[(u32, u32, f64)], counts: &[usize]) -> Option<Vec<([u32; 2], [f64; 4])>> {
+    counts
+        .windows(2)
+        .enumerate()
+        .map(|(p, span)| {
+            let mut rows: [Option<u32>; 2] = [None; 2];
+            let mut c = [0.0; 4];
+            for &(col, r, v) in &entries[span[0]..span[1]] {
+                let slot = match rows {
+                    [Some(a), _] if a == r => 0,
+                    [_, Some(b)] if b == r => 1,
+                    [None, _] => 0,
+                    [_, None] => 1,
+                    _ => return None,
+                };
+                rows[slot] = Some(r);
+                let part = (col as usize).checked_sub(2 * p)?;
+                if part > 1 {
+                    return None;
+                }
+                c[2 * part + slot] = v;
+            }
+            // (Each row still takes its x entry before its y entry; the two rows are
+            // apart, so their relative order does not matter.)
+            let [a, b] = rows;
+            let a = a.unwrap_or(0);
+            Some(([a, b.unwrap_or(a)], c))
+        })
+        .collect()
 }
 
 /// out[B·b + l] += Σ_a w_a blocks[b·cols + a][l] over the blocks of `out` (the columns
@@ -67,6 +105,18 @@ fn add_blocks<const B: usize>(out: &mut [f64], blocks: &[[f64; B]], cols: usize,
             }
         }
         o.copy_from_slice(&acc);
+    }
+}
+
+/// z += the row pairs' products with w = (x_p, y_p) of the first w.len()/2 positions
+/// ([`Coordinates::Pairs`]).
+fn add_pairs(z: &mut [f64], pairs: &[([u32; 2], [f64; 4])], w: &[f64]) {
+    for (&([a, b], c), xy) in pairs.iter().zip(w.chunks_exact(2)) {
+        let (a, b, x, y) = (a as usize, b as usize, xy[0], xy[1]);
+        z[a] += x * c[0];
+        z[b] += x * c[1];
+        z[a] += y * c[2];
+        z[b] += y * c[3];
     }
 }
 
@@ -488,14 +538,17 @@ impl Sampler {
                 }
                 counts.push(entries.len());
             }
-            Coordinates::Sparse {
-                entries,
-                active: counts,
+            match row_pairs(&entries, &counts) {
+                Some(pairs) => Coordinates::Pairs(pairs),
+                None => Coordinates::Sparse {
+                    entries,
+                    active: counts,
+                },
             }
         };
         let fbase = match coordinates {
             Coordinates::Dense(_) => f.div_ceil(BLOCK) * BLOCK,
-            Coordinates::Sparse { .. } => f,
+            Coordinates::Sparse { .. } | Coordinates::Pairs(_) => f,
         };
         let map = Map {
             cols,
@@ -664,6 +717,7 @@ impl Sampler {
                     z[r as usize] += w[c as usize] * v;
                 }
             }
+            Coordinates::Pairs(pairs) => add_pairs(z, pairs, w),
         }
         add_blocks(functionals, &map.functionals, map.cols, w);
         let mut slow = [0.0; 3];
@@ -773,4 +827,59 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
         tail += x * y;
     }
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The row-pair form of classical coordinates sums every row as the entry list does
+    /// (values equal, zeros up to their sign), for terms on two rows in either order, on
+    /// one row, in one column only, and empty; a term on three rows keeps the list.
+    #[test]
+    fn row_pairs_sum_as_the_entries_do() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let k = 7;
+        let mut entries = Vec::new();
+        let mut counts = vec![0];
+        for p in 0..k {
+            let (a, b) = (p as u32, (k + p) as u32);
+            let cols: &[(u32, &[u32])] = match p % 5 {
+                0 => &[(0, &[0, 1]), (1, &[0, 1])],
+                1 => &[(0, &[1]), (1, &[0])],
+                2 => &[(0, &[0])],
+                3 => &[(1, &[0, 1])],
+                _ => &[],
+            };
+            for &(part, which) in cols {
+                for &w in which {
+                    let row = if w == 0 { a } else { b };
+                    entries.push((2 * p as u32 + part, row, next()));
+                }
+            }
+            counts.push(entries.len());
+        }
+        let pairs = row_pairs(&entries, &counts).expect("two rows per term");
+        let w: Vec<f64> = (0..2 * k).map(|_| next()).collect();
+        let start: Vec<f64> = (0..2 * k).map(|_| next()).collect();
+        for active in 0..=k {
+            let mut listed = start.clone();
+            for &(c, r, v) in &entries[..counts[active]] {
+                listed[r as usize] += w[c as usize] * v;
+            }
+            let mut paired = start.clone();
+            add_pairs(&mut paired, &pairs, &w[..2 * active]);
+            for (p, q) in listed.iter().zip(&paired) {
+                assert_eq!((p + 0.0).to_bits(), (q + 0.0).to_bits(), "active {active}");
+            }
+        }
+        let three = [(0, 0, 1.0), (0, 3, 1.0), (1, 5, 1.0)];
+        assert!(row_pairs(&three, &[0, 3]).is_none());
+    }
 }
