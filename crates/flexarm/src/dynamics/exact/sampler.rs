@@ -538,7 +538,13 @@ impl Sampler {
                 }
                 counts.push(entries.len());
             }
-            match row_pairs(&entries, &counts) {
+            // Row pairs pay when most terms touch both rows from both columns (damped
+            // modes: four entries); with two entries a term (undamped modes: x on one
+            // row, y on the other) they would double the products.
+            let paired = (entries.len() > 3 * nt)
+                .then(|| row_pairs(&entries, &counts))
+                .flatten();
+            match paired {
                 Some(pairs) => Coordinates::Pairs(pairs),
                 None => Coordinates::Sparse {
                     entries,
