@@ -151,13 +151,7 @@ mod tests {
     /// (both refuse the solve).
     #[test]
     fn lu_solve_equals_nalgebras_to_the_bit() {
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = super::super::test_draws(0x2545_f491_4f6c_dd1d);
         for case in 0..60 {
             let n = 1 + case % 17;
             let mut a = DMatrix::<C64>::from_fn(n, n, |_, _| C64::new(next(), next()));

@@ -1871,6 +1871,18 @@ impl Propagator for ExactPropagator {
     }
 }
 
+/// Uniform draws in [−1, 1) from a xorshift generator seeded with `seed` (non-zero): the
+/// random matrices and vectors of the module's unit tests, reproducible without a crate.
+#[cfg(test)]
+fn test_draws(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1198,13 +1198,7 @@ mod tests {
         // 2 × 2 blocks of the real Schur form): every pair (λ, v) has a residual at the
         // rounding of ‖A‖, the eigenvalues sum to the trace, and complex ones come in
         // conjugate pairs.
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = super::super::test_draws(0x2545_f491_4f6c_dd1d);
         for m in [3, 4, 7, 12, 30] {
             let a = DMatrix::from_fn(m, m, |_, _| next());
             let (values, vectors) = eigen(&a).unwrap();

@@ -844,13 +844,7 @@ mod tests {
     /// one row, in one column only, and empty; a term on three rows keeps the list.
     #[test]
     fn row_pairs_sum_as_the_entries_do() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = super::super::test_draws(0x9e37_79b9_7f4a_7c15);
         let k = 7;
         let mut entries = Vec::new();
         let mut counts = vec![0];
