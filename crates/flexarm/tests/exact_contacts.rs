@@ -142,16 +142,6 @@ fn tangent_wall(clearance: f64) -> String {
     format!(
         r#"
 {arm}
-[object]
-mass = 0.0
-velocity = [0.0, 0.0]
-
-[pre_impact]
-joint_rate = 1.0
-
-[event]
-type = "impulse"
-
 [simulation]
 duration = 0.5
 integrator = "exact"
@@ -165,7 +155,7 @@ normal = [{nx:e}, {ny:e}]
 restitution = 0.5
 friction_coefficient = 0.0
 "#,
-        arm = common::paper_link(0.5, 0.0),
+        arm = common::impulse_rotor(0.5, "1.0"),
         px = r * c,
         py = r * s,
         nx = -c,
@@ -255,16 +245,6 @@ fn random_wall(rng: &mut common::Rng) -> String {
     format!(
         r#"
 {arm}
-[object]
-mass = 0.0
-velocity = [0.0, 0.0]
-
-[pre_impact]
-joint_rate = {rate}
-
-[event]
-type = "impulse"
-
 [discretization]
 elements = {elements}
 
@@ -284,7 +264,7 @@ restitution = {e}
 friction_coefficient = {mu}
 restitution_law = "{law}"
 "#,
-        arm = common::paper_link(hub, 0.0),
+        arm = common::impulse_rotor(hub, &rate.to_string()),
         elements = rng.pick(&[3usize, 4, 6, 10]),
         nx = beta.sin(),
         ny = -beta.cos(),

@@ -149,16 +149,6 @@ fn strike(model: &str, integrator: &str, wall: &str) -> String {
     format!(
         r#"
 {arm}
-[object]
-mass = 0.0
-velocity = [0.0, 0.0]
-
-[pre_impact]
-joint_rate = 1.0482758620689655
-
-[event]
-type = "impulse"
-
 [simulation]
 duration = 0.4
 model = "{model}"
@@ -176,7 +166,7 @@ point = [0.0, 0.01]
 normal = [0.0, -1.0]
 {wall}
 "#,
-        arm = common::paper_link(0.5, 0.0)
+        arm = common::impulse_rotor(0.5, "1.0482758620689655")
     )
 }
 

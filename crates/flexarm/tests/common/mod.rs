@@ -158,3 +158,15 @@ pub fn paper_link(hub_inertia: f64, face_half_width: f64) -> String {
          area_moment = 2.67e-10\nhub_inertia = {hub_inertia}\ntip_mass = 0.55\n{face}"
     )
 }
+
+/// The paper's link (as [`paper_link`], no face) on a rotor of `hub_inertia` kg m² set
+/// turning at `joint_rate` rad/s by an impulse, with no object: the `[arm]`, `[object]`,
+/// `[pre_impact]` and `[event]` tables of a scenario whose finite motion is the rotor's
+/// (the wall and re-contact tests add `[simulation]` and their stops).
+pub fn impulse_rotor(hub_inertia: f64, joint_rate: &str) -> String {
+    format!(
+        "{}[object]\nmass = 0.0\nvelocity = [0.0, 0.0]\n\n[pre_impact]\njoint_rate = {joint_rate}\n\n\
+         [event]\ntype = \"impulse\"\n",
+        paper_link(hub_inertia, 0.0)
+    )
+}
