@@ -200,7 +200,8 @@ pub(crate) trait Propagator {
     /// The arm's outputs at any time t (s) of the phase the last
     /// [`advance`](Self::advance) went through (from its start to [`time`](Self::time)),
     /// from the same continuous representation as its samples: where the driver locates
-    /// the extremes between the samples. None for a propagator that shows its steps
+    /// the extremes between the samples ([`peak_quantities`]: the energies, the work and
+    /// the angular impulse may be left NaN). None for a propagator that shows its steps
     /// instead ([`Emitted::Step`]).
     fn phase_outputs(&mut self, _sys: &ArmSystem, _t: f64) -> Option<ArmOutputs> {
         None

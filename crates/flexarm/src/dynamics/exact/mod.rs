@@ -1096,12 +1096,14 @@ impl ExactPropagator {
     /// (uses `self.e`), by the phase's [`Sampler`]: with the M₀-orthonormal, K-orthogonal
     /// basis, T = ½|η̇|², V = ½Σω²η², and the angle, tip, rates, accelerations, p1 and
     /// the quadratures as rows of one real map of w = (Re E, Im E).
-    fn outputs_at(&mut self, sys: &ArmSystem, tau: f64) -> ArmOutputs {
+    /// Unless `full`, the energies, the work and the angular impulse are not evaluated
+    /// (NaN): the extremes search ([`Propagator::phase_outputs`]) needs none of them.
+    fn outputs_at(&mut self, sys: &ArmSystem, tau: f64, full: bool) -> ArmOutputs {
         self.stats.evaluations += 1;
         let phase = self.phase.as_mut().expect("phase");
         let basis = &phase.basis;
         let k = basis.k;
-        let v = phase.sampler.eval(tau, &self.e, &phase.lambda);
+        let v = phase.sampler.eval(tau, &self.e, &phase.lambda, full);
         let (eta, eta_dot) = v.z.split_at(k);
         let stuck = phase.joint.is_locked();
         let (q1, q1dot, q1ddot) = if stuck {
@@ -1109,8 +1111,14 @@ impl ExactPropagator {
         } else {
             (v.joint_angle, v.joint_rate, v.joint_acceleration)
         };
-        let kinetic = 0.5 * sampler::dot(eta_dot, eta_dot);
-        let strain = 0.5 * weighted_squares(&basis.omega2, eta);
+        let (kinetic, strain) = if full {
+            (
+                0.5 * sampler::dot(eta_dot, eta_dot),
+                0.5 * weighted_squares(&basis.omega2, eta),
+            )
+        } else {
+            (f64::NAN, f64::NAN)
+        };
         let motor = sys.control.map_or(0.0, |c| c.torque(q1, q1dot));
         let (torque, friction, stop) = match (sys.joint, sys.friction) {
             (Joint::Friction(JointMode::Stick), _) => (v.hold, v.hold - motor, 0.0),
@@ -1125,7 +1133,11 @@ impl ExactPropagator {
         let (tip, tip_rate, tip_acceleration, momentum) =
             (v.tip, v.tip_rate, v.tip_acceleration, v.momentum);
         let (d, hub_integral) = (v.dissipated, v.hub_integral);
-        let (work, angular_impulse) = quadratures(phase, tau, q1, d, hub_integral);
+        let (work, angular_impulse) = if full {
+            quadratures(phase, tau, q1, d, hub_integral)
+        } else {
+            (f64::NAN, f64::NAN)
+        };
         ArmOutputs {
             joint_angle: q1,
             joint_rate: q1dot,
@@ -1739,7 +1751,7 @@ impl Propagator for ExactPropagator {
             }
             if d.abs() <= tol(self.t) {
                 // `self.e` holds E at τ = t − t0 throughout.
-                let o = self.outputs_at(sys, self.t - t0);
+                let o = self.outputs_at(sys, self.t - t0, true);
                 on_sample(ts, Emitted::Outputs(o));
             }
             clock.pop();
@@ -1768,7 +1780,7 @@ impl Propagator for ExactPropagator {
                     return Err(ExactError::NonFinite { time }.into());
                 }
                 if truncated {
-                    let o = self.outputs_at(sys, tau);
+                    let o = self.outputs_at(sys, tau, true);
                     let (q, v) = (&buf[..self.n], &buf[self.n..2 * self.n]);
                     let e = sys.eq.kinetic_energy(q, v) + sys.eq.strain_energy(q);
                     self.end_defect = (
@@ -1781,7 +1793,7 @@ impl Propagator for ExactPropagator {
                     if ts > time {
                         break;
                     }
-                    let o = self.outputs_at(sys, tau);
+                    let o = self.outputs_at(sys, tau, true);
                     on_sample(ts, Emitted::Outputs(o));
                     clock.pop();
                 }
@@ -1797,7 +1809,7 @@ impl Propagator for ExactPropagator {
             let tau = t_next - t0;
             std::mem::swap(&mut self.e, &mut self.e_next);
             if next.is_some() {
-                let o = self.outputs_at(sys, tau);
+                let o = self.outputs_at(sys, tau, true);
                 if ![o.joint_angle, o.tip_deflection, o.kinetic_energy, o.work]
                     .iter()
                     .all(|x| x.is_finite())
@@ -1850,8 +1862,10 @@ impl Propagator for ExactPropagator {
 
     /// The outputs of the current phase at time t, from its sampler (as its samples, so
     /// that on a truncated basis they are the same modal quantities), for the driver's
-    /// extremes search. E(τ) goes into a scratch vector in place of `self.e`, which is
-    /// restored, as are the evaluation counts.
+    /// extremes search: the functionals only, without the modal coordinates, the energies
+    /// and the quadratures (NaN), the same values as a sample's to the bit. E(τ) goes
+    /// into a scratch vector in place of `self.e`, which is restored, as are the
+    /// evaluation counts.
     fn phase_outputs(&mut self, sys: &ArmSystem, t: f64) -> Option<ArmOutputs> {
         let phase = self.phase.as_ref()?;
         let tau = t - phase.t0;
@@ -1859,7 +1873,7 @@ impl Propagator for ExactPropagator {
         fill_exps(&phase.lambda, tau, &mut e);
         std::mem::swap(&mut self.e, &mut e);
         let evaluations = self.stats.evaluations;
-        let o = self.outputs_at(sys, tau);
+        let o = self.outputs_at(sys, tau, false);
         self.stats.evaluations = evaluations;
         std::mem::swap(&mut self.e, &mut e);
         Some(o)

@@ -672,8 +672,10 @@ impl Sampler {
     }
 
     /// The values at phase time τ, `e` holding E_j = e^{λ_j τ} (the terms of
-    /// [`Sampler::live`] at least).
-    pub fn eval(&mut self, tau: f64, e: &[C64], lambda: &[C64]) -> Sampled<'_> {
+    /// [`Sampler::live`] at least). Unless `full`, only the functionals: the modal
+    /// coordinates z (left holding their polynomial parts) and the dissipated energy (NaN)
+    /// are not evaluated — what the extremes search asks for needs neither.
+    pub fn eval(&mut self, tau: f64, e: &[C64], lambda: &[C64], full: bool) -> Sampled<'_> {
         // The terms that still matter at τ: those with drop_at > τ, a prefix (`drop_at`
         // decreases along the positions). Any τ of the phase may be asked, not only
         // increasing ones; from the last count, the samples' τ move it by a step or none.
@@ -717,6 +719,7 @@ impl Sampler {
         let map = &self.map;
         let (z, functionals) = self.out.split_at_mut(self.fbase);
         match &map.coordinates {
+            _ if !full => {}
             Coordinates::Dense(blocks) => add_blocks(z, blocks, map.cols, w),
             Coordinates::Sparse { entries, active } => {
                 for &(c, r, v) in &entries[..active[self.active]] {
@@ -740,6 +743,7 @@ impl Sampler {
         let rate = row(RATE) + slow[0];
         let mut d = self.linear * tau - self.constant + row(CROSS) + slow[2];
         match &self.quadratic {
+            _ if !full => d = f64::NAN,
             Quadratic::Dense(packed) => {
                 // Σ_b w_b Σ_{a ≤ b} Q'_ab w_a, the columns of the active block (each column's
                 // sum in two lanes, by pairs of entries, its odd last entry apart).
@@ -768,7 +772,11 @@ impl Sampler {
                 }
             }
         }
-        let n_direct = self.direct_active[self.active];
+        let n_direct = if full {
+            self.direct_active[self.active]
+        } else {
+            0
+        };
         for p in &self.direct[..n_direct] {
             let (i, j, a, s) = (p.i, p.j, p.a, p.s);
             if p.real {
