@@ -7,8 +7,8 @@
 //! sign of an exact zero). Checked so in `tests` on random matrices.
 //!
 //! Why not nalgebra's: its generic complex kernels took about four instructions per flop;
-//! the slip matrix's eigenvector matrix and the Newton refinements' bordered matrices
-//! (43 × 43) were 3.7 M of a cold paper run's 43 M instructions.
+//! the paper run's slip-matrix eigenvectors (41 × 41) and the Newton refinements'
+//! bordered matrices (42 × 42) were 3.7 M of a cold run's 40 M instructions, 2.5 M now.
 
 use super::modal::C64;
 

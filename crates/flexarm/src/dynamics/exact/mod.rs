@@ -142,7 +142,9 @@
 //!   map is stored by blocks of rows, 16 for the coordinates and 8 for the functionals,
 //!   each block's columns contiguous, so that the block's partial sums stay in SSE2
 //!   registers over all the active columns and every entry is read once (the stuck joint's
-//!   classical modes keep their coordinates' few entries as a sparse list instead).
+//!   classical modes keep their coordinates' few entries instead: with damping as one pair
+//!   of rows per term, η_m and η̇_m by x and y, else as a sparse list). The extremes
+//!   search between the samples evaluates the functionals only (no z, no dissipation).
 //! * *Set-up.* What does not depend on the phase's start state is found once per joint
 //!   mode of a run: the row functionals ℓ·W_j (a phase's row coefficient is then one
 //!   product c_j(ℓ·W_j)), and for each dissipation pair whether it takes the product form
@@ -177,23 +179,25 @@
 //! `benches/` for those; a cached run is the difference of three runs and one in a
 //! process, divided by two): the samples had cost 8 µs each (the state in the paper's
 //! coordinates, O(nT), then the driver's accelerations, energies and the dissipation's
-//! double sum). A run with cached decompositions is 25.5 M instructions (27.9 M before
-//! the settled signals, the live terms, the sampler's moving count and the driver's
-//! one-pass samples; 32.6 M before the block layout, the reported rows only, the per-mode
-//! set-up and the φ pairs pruned with their terms): 10.7 M in the sampler's 5 090
-//! evaluations, 2.1 k each (most samples have 2 to 5 active terms, so that the
-//! polynomials, the slow φ terms and the dissipation's pairs cost as much as the
-//! products), 4.3 M in the phase set-ups (2.2 M of it the samplers'), 4.6 M in the event
-//! search, the recurrence of E and the sample loop, 3.4 M turning the sampled rows into
-//! the samples (energies, torques, the driver's record) and 2.5 M in the driver's peak
-//! search and the rest of the driver. The long final stuck phase (3 240 samples, 4
-//! of 20 terms left) costs 2.6 k a sample (3.2 k before). A cold run adds 19 M for the
-//! decompositions (the real Schur form of the 41 × 41 slip matrix and its eigenvectors,
-//! their refinement, and the two symmetric modal analyses; the complex Schur form of the
-//! same matrix, used before, took 13 M alone). The frictionless undamped
-//! run keeps all 20 terms at every sample: 19.8 M instructions (20.7 M; 30.3 M before the
-//! block layout). Wall times: README, "Performance"; there the driver's earlier buffer of
-//! outputs, regrown every phase, had cost a third of the wall time in page faults.
+//! double sum). A run with cached decompositions is 24.4 M instructions (25.4 M before
+//! the row pairs of classical coordinates and the extremes search's functionals-only
+//! evaluations; 27.9 M before the settled signals, the live terms, the sampler's moving
+//! count and the driver's one-pass samples; 32.6 M before the block layout, the reported
+//! rows only, the per-mode set-up and the φ pairs pruned with their terms): 9.7 M in the
+//! sampler's 5 090 evaluations, 1.9 k each (most samples have 2 to 5 active terms, so that
+//! the polynomials, the slow φ terms and the dissipation's pairs cost as much as the
+//! products), 4.3 M in the phase set-ups (2.2 M of it the samplers'), 5.3 M in the event
+//! search, the recurrence of E and the sample loop, 1.9 M turning the sampled rows into
+//! outputs, 1.5 M in the driver's record and 1.2 M in its peak search. Beyond 10 s (the
+//! final stuck phase, 3 of 20 terms left) a sample costs 2.2 k. A cold run adds 14.3 M
+//! for the decompositions (19 M before the split complex LU, the real-by-complex
+//! eigenvector products and the banded forms by windows): the two symmetric modal
+//! analyses 4.6 M, the real Schur form of the 41 × 41 slip matrix 3.0 M, the complex LU
+//! factorizations 2.5 M (the complex Schur form of the same matrix, used before the real
+//! one, took 13 M alone). The frictionless undamped run keeps all 20 terms at every
+//! sample: 19.8 M instructions cached (30.3 M before the block layout), 22.8 M cold.
+//! Wall times: README, "Performance"; there the driver's earlier buffer of outputs,
+//! regrown every phase, had cost a third of the wall time in page faults.
 //!
 //! # Decompositions shared between runs
 //! The bases and the solutions of the joint modes depend only on the arm, the kept modes,
