@@ -72,15 +72,7 @@ impl ComplexLu {
             let (l_re, l_im) = (&left.0[i * n + i + 1..], &right.0[i * n + i + 1..]);
             for (c_re, c_im) in left.1.chunks_exact_mut(n).zip(right.1.chunks_exact_mut(n)) {
                 let (pr, pi) = (-c_re[i], -c_im[i]);
-                for (((yr, yi), lr), li) in c_re[i + 1..]
-                    .iter_mut()
-                    .zip(c_im[i + 1..].iter_mut())
-                    .zip(l_re)
-                    .zip(l_im)
-                {
-                    *yr += pr * lr - pi * li;
-                    *yi += pr * li + pi * lr;
-                }
+                axpy(&mut c_re[i + 1..], &mut c_im[i + 1..], l_re, l_im, pr, pi);
             }
         }
         Self { n, re, im, swaps }
